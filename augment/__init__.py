@@ -1,0 +1,1 @@
+"""Template-augmented instruction data: grammar, ASR noise, splits and summaries."""

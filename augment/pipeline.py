@@ -1,0 +1,16 @@
+"""``beast-pipeline``: every stage in order, with the same overrides.
+
+Stages so far: augment. Later issues append train, eval and packaging here.
+"""
+
+from __future__ import annotations
+
+from augment.cli import main as augment_main
+
+
+def main() -> None:
+    augment_main()
+
+
+if __name__ == "__main__":
+    main()

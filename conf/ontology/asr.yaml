@@ -1,0 +1,23 @@
+# Common speech-recognition confusions (heard form -> what was said). Used for ASR noise in
+# augmentation (said -> heard) and for screening at run time (heard -> said).
+confusions:
+  bowl: [ball, boat, bull, bowel]
+  mug: [mud, mob, muck]
+  cup: [cap, cop, cub]
+  lemon: [lemin, layman]
+  sink: [think, zinc, sync]
+  fridge: [bridge, fringe]
+  plate: [plait, played]
+  apple: [chapel, appeal]
+  bread: [bred, red]
+  spoon: [spun, soon]
+  tape: [cape, tap]
+  milk: [melk, mill]
+  drawer: [draw, door]
+  lamp: [lump, lap]
+  counter: [counsel, country]
+  shelf: [self, shell]
+  can: [con, khan]
+  pick: [pig, peek]
+  open: [oven, hoping]
+fillers: [uh, um, uhm, er, hmm, like]

@@ -1,0 +1,1 @@
+"""The BEAST agent and the RoboEXP explorer at run time."""

@@ -1,0 +1,1 @@
+"""Learned models: the action predictor and the vision model, their training and bundles."""
