@@ -1,9 +1,9 @@
 """``beast-augment``: generate the augmented instruction datasets (Hydra stage).
 
-    beast-augment                              # paper scale, seed 0, artifacts/data
-    beast-augment seed=3 out_dir=/tmp/data
-    beast-augment experiment=small
-    beast-augment -m seed=1,2 'out_dir=/tmp/data_${seed}' hydra/launcher=joblib
+beast-augment                              # paper scale, seed 0, artifacts/data
+beast-augment seed=3 out_dir=/tmp/data
+beast-augment experiment=small
+beast-augment -m seed=1,2 'out_dir=/tmp/data_${seed}' hydra/launcher=joblib
 """
 
 from __future__ import annotations
@@ -44,8 +44,18 @@ def validate(cfg: DictConfig) -> None:
         total = sum(v for _, v in values)
         if total <= 0:
             raise StageError(f"data.sizes.{split} adds up to {total}: every split needs at least one example")
-    for key in ("p_intro", "p_ending", "p_colour", "p_size", "p_object_relative", "p_robot_relative",
-                "p_determiner_other", "p_split_particle", "p_pronoun_back_reference", "p_correction"):
+    for key in (
+        "p_intro",
+        "p_ending",
+        "p_colour",
+        "p_size",
+        "p_object_relative",
+        "p_robot_relative",
+        "p_determiner_other",
+        "p_split_particle",
+        "p_pronoun_back_reference",
+        "p_correction",
+    ):
         p = cfg.data[key]
         if not 0.0 <= p <= 1.0:
             raise StageError(f"data.{key}={p}: a probability must be between 0 and 1")
@@ -69,18 +79,18 @@ def write_datasets(out_dir: str | Path, records: dict[str, list[dict[str, Any]]]
 
     datasets.disable_progress_bars()  # our own bar covers the work; saving takes well under a second
 
-    features = Features({
-        "instruction": Value("string"),
-        "actions": Sequence(Sequence(Value("string"))),
-        "category": Value("string"),
-        "template": Value("string"),
-        "asr": Value("bool"),
-        "meta": Value("string"),
-    })
+    features = Features(
+        {
+            "instruction": Value("string"),
+            "actions": Sequence(Sequence(Value("string"))),
+            "category": Value("string"),
+            "template": Value("string"),
+            "asr": Value("bool"),
+            "meta": Value("string"),
+        }
+    )
     with atomic_directory(out_dir) as tmp:
-        dd = DatasetDict({
-            split: Dataset.from_list(rows, features=features) for split, rows in records.items()
-        })
+        dd = DatasetDict({split: Dataset.from_list(rows, features=features) for split, rows in records.items()})
         # a fingerprint from the content, so that the same seed gives the same bytes
         import hashlib
 
@@ -112,8 +122,10 @@ def augment(cfg: DictConfig) -> dict[str, Any]:
     records = {split: to_records(data.splits[split]) for split in SPLITS}
     write_datasets(cfg.out_dir, records, {k: v for k, v in summary.items() if k != "generation_seconds"})
     print(summary_table(summary))
-    print(f"wrote {summary['total']} examples to {cfg.out_dir} (hf/, <split>.jsonl, summary.json) "
-          f"in {time.perf_counter() - t0:.1f}s")
+    print(
+        f"wrote {summary['total']} examples to {cfg.out_dir} (hf/, <split>.jsonl, summary.json) "
+        f"in {time.perf_counter() - t0:.1f}s"
+    )
     return summary
 
 

@@ -22,8 +22,18 @@ from sim.ontology import Ontology
 
 VALIDATION_SPLITS = ("unsure", "none", "navigation", "compound", "complex", "combinations")
 SPLITS = ("train", *VALIDATION_SPLITS, "heldout")
-PROB_KEYS = ("p_intro", "p_ending", "p_colour", "p_size", "p_object_relative", "p_robot_relative",
-             "p_determiner_other", "p_split_particle", "p_pronoun_back_reference", "p_correction")
+PROB_KEYS = (
+    "p_intro",
+    "p_ending",
+    "p_colour",
+    "p_size",
+    "p_object_relative",
+    "p_robot_relative",
+    "p_determiner_other",
+    "p_split_particle",
+    "p_pronoun_back_reference",
+    "p_correction",
+)
 
 
 @dataclass
@@ -41,8 +51,16 @@ def split_plan(sizes: dict[str, Any]) -> dict[str, dict[str, int]]:
     return plan
 
 
-def _sample_split(grammar: Grammar, rng: random.Random, counts: dict[str, int], *, forbidden: set[str],
-                  min_hits: int, attempts: int, bar: tqdm | None) -> tuple[list[Example], int]:
+def _sample_split(
+    grammar: Grammar,
+    rng: random.Random,
+    counts: dict[str, int],
+    *,
+    forbidden: set[str],
+    min_hits: int,
+    attempts: int,
+    bar: tqdm | None,
+) -> tuple[list[Example], int]:
     out: list[Example] = []
     seen: set[str] = set()
     dups = 0
@@ -66,8 +84,9 @@ def _sample_split(grammar: Grammar, rng: random.Random, counts: dict[str, int], 
     return out, dups
 
 
-def _cover_pairs(grammar: Grammar, rng: random.Random, onto: Ontology, examples: list[Example],
-                 attempts: int = 20000) -> list[Example]:
+def _cover_pairs(
+    grammar: Grammar, rng: random.Random, onto: Ontology, examples: list[Example], attempts: int = 20000
+) -> list[Example]:
     """Extra train examples for any legal pair the random draw missed."""
     have = {tuple(step) for ex in examples for step in ex.actions}
     missing = set(onto.legal_pairs()) - have
@@ -85,8 +104,9 @@ def _cover_pairs(grammar: Grammar, rng: random.Random, onto: Ontology, examples:
     return extra
 
 
-def generate_splits(onto: Ontology, templates: dict[str, Any], data: dict[str, Any], seed: int,
-                    progress: bool = True) -> GeneratedData:
+def generate_splits(
+    onto: Ontology, templates: dict[str, Any], data: dict[str, Any], seed: int, progress: bool = True
+) -> GeneratedData:
     train_w, held_w = build_wordings(onto, templates, data["heldout"])
     probs = {k: float(data[k]) for k in PROB_KEYS}
     g_train = Grammar(onto, templates, train_w, probs)
@@ -102,18 +122,23 @@ def generate_splits(onto: Ontology, templates: dict[str, Any], data: dict[str, A
             rng = random.Random(f"{seed}:{split}")
             heldout = split == "heldout"
             examples, dups[split] = _sample_split(
-                g_held if heldout else g_train, rng, plan[split],
+                g_held if heldout else g_train,
+                rng,
+                plan[split],
                 forbidden={ex.instruction for ex in splits["train"]} if heldout else set(),
                 min_hits=int(data["heldout"]["min_heldout_elements"]) if heldout else 0,
-                attempts=attempts, bar=bar)
+                attempts=attempts,
+                bar=bar,
+            )
             if split == "train":
                 examples += _cover_pairs(g_train, rng, onto, examples)
             if split in asr["splits"]:
                 noise_rng = random.Random(f"{seed}:{split}:asr")
                 for ex in examples:
                     if noise_rng.random() < asr["fraction"]:
-                        ex.instruction = add_asr_noise(ex.instruction, noise_rng, onto, asr["p_confusion"],
-                                                       asr["p_drop"], asr["p_disfluency"])
+                        ex.instruction = add_asr_noise(
+                            ex.instruction, noise_rng, onto, asr["p_confusion"], asr["p_drop"], asr["p_disfluency"]
+                        )
                         ex.meta["asr"] = True
             splits[split] = examples
     return GeneratedData(splits, dups)
@@ -121,14 +146,17 @@ def generate_splits(onto: Ontology, templates: dict[str, Any], data: dict[str, A
 
 def to_records(examples: list[Example]) -> list[dict[str, Any]]:
     """Rows in the external-file format (DESIGN.md) plus provenance fields."""
-    return [{
-        "instruction": ex.instruction,
-        "actions": [list(step) for step in ex.actions],
-        "category": ex.category,
-        "template": "+".join(pid for part in ex.meta["parts"] for pid in part["patterns"]),
-        "asr": bool(ex.meta.get("asr", False)),
-        "meta": json.dumps(ex.meta, sort_keys=True),
-    } for ex in examples]
+    return [
+        {
+            "instruction": ex.instruction,
+            "actions": [list(step) for step in ex.actions],
+            "category": ex.category,
+            "template": "+".join(pid for part in ex.meta["parts"] for pid in part["patterns"]),
+            "asr": bool(ex.meta.get("asr", False)),
+            "meta": json.dumps(ex.meta, sort_keys=True),
+        }
+        for ex in examples
+    ]
 
 
 def summarise(onto: Ontology, data: GeneratedData) -> dict[str, Any]:
@@ -170,12 +198,18 @@ def summary_table(summary: dict[str, Any]) -> str:
     lines = [head, "|" + "---|" * (len(cats) + 6)]
     for split, s in summary["splits"].items():
         row = [split, str(s["n"])] + [str(s["by_category"].get(c, 0)) for c in cats]
-        row += [f"{s['mean_length']:.2f}", str(s["pairs_covered"]), str(s["asr_noisy"]),
-                str(summary["duplicates_with_train"].get(split, "-"))]
+        row += [
+            f"{s['mean_length']:.2f}",
+            str(s["pairs_covered"]),
+            str(s["asr_noisy"]),
+            str(summary["duplicates_with_train"].get(split, "-")),
+        ]
         lines.append("| " + " | ".join(row) + " |")
     cov = summary["train_pair_coverage"]
     lines.append("")
-    lines.append(f"train covers {cov['covered']}/{cov['legal_pairs']} legal action-object pairs"
-                 + (f"; missing: {', '.join(cov['missing'])}" if cov["missing"] else "")
-                 + f"; {summary['total']} examples in all")
+    lines.append(
+        f"train covers {cov['covered']}/{cov['legal_pairs']} legal action-object pairs"
+        + (f"; missing: {', '.join(cov['missing'])}" if cov["missing"] else "")
+        + f"; {summary['total']} examples in all"
+    )
     return "\n".join(lines)

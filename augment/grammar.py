@@ -28,8 +28,17 @@ CATEGORIES = ("complex", "combinations", "compound", "none", "navigation", "unsu
 # Receptacles one puts things "in" (the rest take "on").
 _IN_RECEPTACLES = {"cabinet", "drawer", "microwave", "fridge", "sink", "time_machine", "trash_can", "bowl"}
 # Clause openings that already act as an intro ("let's ...", "can i have ...").
-_SELF_INTRODUCED = ("let's", "i want you to", "i need you to", "can i", "can you", "you should", "the power is out",
-                    "try to", "first")
+_SELF_INTRODUCED = (
+    "let's",
+    "i want you to",
+    "i need you to",
+    "can i",
+    "can you",
+    "you should",
+    "the power is out",
+    "try to",
+    "first",
+)
 _PARTICLES = {"up", "down", "on", "off", "open", "closed", "away", "over"}
 
 
@@ -106,8 +115,19 @@ def load_templates(path: str | Path) -> dict[str, Any]:
         data = yaml.safe_load(p.read_text())
     except yaml.YAMLError as e:
         raise GrammarError(f"{p}: not valid YAML: {e}") from e
-    for key in ("intros", "endings", "compound_connectors", "corrections", "negations", "unknown_verbs",
-                "unknown_patterns", "simple", "none", "navigation", "complex"):
+    for key in (
+        "intros",
+        "endings",
+        "compound_connectors",
+        "corrections",
+        "negations",
+        "unknown_verbs",
+        "unknown_patterns",
+        "simple",
+        "none",
+        "navigation",
+        "complex",
+    ):
         if key not in data:
             raise GrammarError(f"{p}: missing section {key!r}")
     return data
@@ -202,13 +222,16 @@ class Grammar:
         self.nameable = self.fixtures + self.movable
 
     # -- noun phrases ---------------------------------------------------------------------
-    def noun(self, rng: random.Random, sym: str, *, allow_turn: bool = True, colour: str | None = None,
-             det: bool = True) -> tuple[str, str | None, int]:
+    def noun(
+        self, rng: random.Random, sym: str, *, allow_turn: bool = True, colour: str | None = None, det: bool = True
+    ) -> tuple[str, str | None, int]:
         """``(det) (desc) noun (sub clause)`` for ``sym``; returns text, turn direction, hits."""
         noun, hits = self.w.pick(rng, self.w.objects[sym])
         words = []
         if det:
-            words.append(rng.choice(["a", "that", "this", "my"]) if rng.random() < self.p["p_determiner_other"] else "the")
+            words.append(
+                rng.choice(["a", "that", "this", "my"]) if rng.random() < self.p["p_determiner_other"] else "the"
+            )
         if rng.random() < self.p["p_size"]:
             words.append(rng.choice(self.sizes))
         if colour is not None:
@@ -240,8 +263,14 @@ class Grammar:
     def prep(receptacle: str) -> str:
         return "in" if receptacle in _IN_RECEPTACLES else "on"
 
-    def _fill(self, rng: random.Random, pattern: str, verb_forms: list[str] | None, nps: dict[str, str],
-              extra: dict[str, str] | None = None) -> tuple[str, int]:
+    def _fill(
+        self,
+        rng: random.Random,
+        pattern: str,
+        verb_forms: list[str] | None,
+        nps: dict[str, str],
+        extra: dict[str, str] | None = None,
+    ) -> tuple[str, int]:
         """Realise a pattern: {V} verb, noun phrases, {P} preposition, {C} colour."""
         hits = 0
         text = pattern
@@ -379,8 +408,18 @@ class Grammar:
 
     def navigation_clause(self, rng: random.Random) -> Clause:
         """rotate / move / look_around / go back, and goto with a robot-relative target."""
-        kinds = ["left_45", "right_45", "left_90", "right_90", "around", "forward", "backward", "look_around",
-                 "previous", "goto_relative"]
+        kinds = [
+            "left_45",
+            "right_45",
+            "left_90",
+            "right_90",
+            "around",
+            "forward",
+            "backward",
+            "look_around",
+            "previous",
+            "goto_relative",
+        ]
         kind = rng.choice(kinds)
         pid, pattern, hits = self.w.pick_pattern(rng, f"navigation.{kind}")
         if kind in ("left_45", "right_45", "left_90", "right_90", "around"):
@@ -413,15 +452,18 @@ class Grammar:
         target = rng.choice(self.nameable)
         np, _, h = self.noun(rng, target, allow_turn=False)
         text, h2 = self._fill(rng, pattern, None, {"X": np}, {"U": rng.choice(self.t["unknown_verbs"])})
-        meta = {"intent": "action:unsure", "slots": {"X": "none"}, "turn": None, "patterns": [pid],
-                "mentions": target}
+        meta = {"intent": "action:unsure", "slots": {"X": "none"}, "turn": None, "patterns": [pid], "mentions": target}
         return Clause(text, [("unsure", "none")], meta, hits + h + h2)
 
     def correction_clause(self, rng: random.Random) -> Clause:
         """A correction or negation: only the corrected goal is kept."""
         action = rng.choice(["goto", "pickup", "open", "close"])
-        pool = {"goto": self.nameable, "pickup": self.movable, "open": list(self.o.group("openable")),
-                "close": list(self.o.group("openable"))}[action]
+        pool = {
+            "goto": self.nameable,
+            "pickup": self.movable,
+            "open": list(self.o.group("openable")),
+            "close": list(self.o.group("openable")),
+        }[action]
         wrong, right = rng.sample(pool, 2)
         verb_forms = self.w.verbs[action]
         hits = 0
@@ -442,8 +484,13 @@ class Grammar:
             hits += h1 + h2 + h3
             pids = ["negation"]
         actions = ([("rotate", turn)] if turn else []) + [(action, right)]
-        meta = {"intent": f"action:{action}", "slots": {"X": right}, "turn": turn, "patterns": pids,
-                "corrected_from": wrong}
+        meta = {
+            "intent": f"action:{action}",
+            "slots": {"X": right},
+            "turn": turn,
+            "patterns": pids,
+            "corrected_from": wrong,
+        }
         return Clause(text, actions, meta, hits, main_object=right)
 
     def back_reference(self, rng: random.Random, antecedent: str, after: str) -> Clause | None:
@@ -468,13 +515,22 @@ class Grammar:
             actions = ([("rotate", turn)] if turn else []) + [("place", target)]
             meta = {"intent": "action:place", "slots": {"X": target}, "turn": turn, "patterns": ["back_reference"]}
             return Clause(text, actions, meta, h)
-        verbs = {"open": ["open", "swing open"], "close": ["close", "shut"], "pickup": ["pick up", "grab", "take"],
-                 "toggle": ["turn on", "switch on", "turn off", "press"]}[action]
+        verbs = {
+            "open": ["open", "swing open"],
+            "close": ["close", "shut"],
+            "pickup": ["pick up", "grab", "take"],
+            "toggle": ["turn on", "switch on", "turn off", "press"],
+        }[action]
         v = rng.choice(verbs)
         parts = v.split()
         text = f"{parts[0]} it {parts[1]}" if len(parts) == 2 else f"{v} it"
-        meta = {"intent": f"action:{action}", "slots": {"X": antecedent}, "turn": None,
-                "patterns": ["back_reference"], "pronoun": True}
+        meta = {
+            "intent": f"action:{action}",
+            "slots": {"X": antecedent},
+            "turn": None,
+            "patterns": ["back_reference"],
+            "pronoun": True,
+        }
         return Clause(text, [(action, antecedent)], meta, 0)
 
     # -- whole instructions ---------------------------------------------------------------
@@ -518,15 +574,31 @@ class Grammar:
         return Example(text, actions, category, meta, hits + sum(p.hits for p in parts))
 
     def compound_parts(self, rng: random.Random) -> list[Clause]:
-        """"A and then B": two clauses, B sometimes referring back to A's object."""
+        """ "A and then B": two clauses, B sometimes referring back to A's object."""
         r = rng.random()
-        first = self.simple_clause(rng) if r < 0.6 else (self.navigation_clause(rng) if r < 0.8 else self.recipe_clause(rng))
+        first = (
+            self.simple_clause(rng)
+            if r < 0.6
+            else (self.navigation_clause(rng) if r < 0.8 else self.recipe_clause(rng))
+        )
         second = None
-        if first.main_object and first.meta["intent"] in ("action:goto",) and rng.random() < self.p["p_pronoun_back_reference"] * 2:
+        if (
+            first.main_object
+            and first.meta["intent"] in ("action:goto",)
+            and rng.random() < self.p["p_pronoun_back_reference"] * 2
+        ):
             second = self.back_reference(rng, first.main_object, first.meta["intent"].split(":")[1])
-        elif first.main_object and first.meta["intent"] == "action:pickup" and rng.random() < self.p["p_pronoun_back_reference"]:
+        elif (
+            first.main_object
+            and first.meta["intent"] == "action:pickup"
+            and rng.random() < self.p["p_pronoun_back_reference"]
+        ):
             second = self.back_reference(rng, first.main_object, first.meta["intent"].split(":")[1])
         if second is None:
             r = rng.random()
-            second = self.simple_clause(rng) if r < 0.65 else (self.navigation_clause(rng) if r < 0.85 else self.recipe_clause(rng))
+            second = (
+                self.simple_clause(rng)
+                if r < 0.65
+                else (self.navigation_clause(rng) if r < 0.85 else self.recipe_clause(rng))
+            )
         return [first, second]

@@ -11,11 +11,12 @@ import random
 
 from sim.ontology import Ontology
 
-_DROPPABLE = {"the", "a", "please", "can", "you", "to", "and", "then", "that", "this", "up", "now", "so", "my"}
+_DROPPABLE = {"the", "a", "please", "you", "to", "and", "then", "that", "this", "up", "now", "so", "my"}
 
 
-def add_asr_noise(text: str, rng: random.Random, onto: Ontology, p_confusion: float, p_drop: float,
-                  p_disfluency: float) -> str:
+def add_asr_noise(
+    text: str, rng: random.Random, onto: Ontology, p_confusion: float, p_drop: float, p_disfluency: float
+) -> str:
     words = text.split()
     if rng.random() < p_confusion:
         spots = [i for i, w in enumerate(words) if w in onto.asr_confusions]

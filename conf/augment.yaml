@@ -8,7 +8,7 @@ defaults:
   - data: augmented
   - hydra: default
   - _self_
-  - optional experiment: null
+  - experiment: null
 
 seed: 0
 out_dir: ${paths.data}

@@ -213,7 +213,9 @@ def load_ontology(directory: str | Path | None = None) -> Ontology:
         entry = f"affordances.{action}"
         if action not in actions:
             raise OntologyError(p["affordances"], entry, f"unknown action {action!r}")
-        affordances[action] = frozenset(resolve(_names(targets, p["affordances"], entry), p["affordances"], entry, groups))
+        affordances[action] = frozenset(
+            resolve(_names(targets, p["affordances"], entry), p["affordances"], entry, groups)
+        )
     for action in actions:
         if action not in affordances:
             raise OntologyError(p["affordances"], f"affordances.{action}", "missing: every action needs its targets")
@@ -228,8 +230,12 @@ def load_ontology(directory: str | Path | None = None) -> Ontology:
         slots = {}
         for slot, allowed in slots_raw.items():
             if slot in symbols:
-                raise OntologyError(p["recipes"], f"{entry}.slots.{slot}", "a placeholder may not be named like a symbol")
-            allowed_names = (allowed,) if isinstance(allowed, str) else _names(allowed, p["recipes"], f"{entry}.slots.{slot}")
+                raise OntologyError(
+                    p["recipes"], f"{entry}.slots.{slot}", "a placeholder may not be named like a symbol"
+                )
+            allowed_names = (
+                (allowed,) if isinstance(allowed, str) else _names(allowed, p["recipes"], f"{entry}.slots.{slot}")
+            )
             slots[slot] = resolve(allowed_names, p["recipes"], f"{entry}.slots.{slot}", groups)
         steps = []
         for j, step in enumerate(_need(spec, "steps", p["recipes"], entry, list)):
@@ -268,7 +274,10 @@ def load_ontology(directory: str | Path | None = None) -> Ontology:
     for sym in kinds["fixture"] + kinds["part"] + kinds["movable"]:
         if sym not in object_synonyms:
             raise OntologyError(syn_path, f"objects.{sym}", "missing: every nameable object needs synonyms")
-    verbs = {k: _names(v, syn_path, f"verbs.{k}") for k, v in _need(raw["synonyms"], "verbs", syn_path, "verbs", dict).items()}
+    verbs = {
+        k: _names(v, syn_path, f"verbs.{k}")
+        for k, v in _need(raw["synonyms"], "verbs", syn_path, "verbs", dict).items()
+    }
     vseen: dict[str, str] = {}
     for key, forms in verbs.items():
         for form in forms:

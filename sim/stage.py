@@ -24,8 +24,21 @@ if not OmegaConf.has_resolver("beast_conf_dir"):
 
 # Hydra flags that take a value, and flags after which no composition should be attempted.
 _VALUE_FLAGS = {"--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd", "--experimental-rerun"}
-_INFO_FLAGS = {"--help", "-h", "--hydra-help", "--version", "--cfg", "-c", "--info", "-i", "--shell-completion",
-               "-sc", "--resolve", "-p", "--package"}
+_INFO_FLAGS = {
+    "--help",
+    "-h",
+    "--hydra-help",
+    "--version",
+    "--cfg",
+    "-c",
+    "--info",
+    "-i",
+    "--shell-completion",
+    "-sc",
+    "--resolve",
+    "-p",
+    "--package",
+}
 
 
 class StageError(Exception):
@@ -41,15 +54,24 @@ def _one_line(exc: BaseException) -> str:
     while e is not None:
         chain.append(e)
         e = e.__cause__ or e.__context__
-    for e in reversed(chain):
-        if isinstance(e, OmegaConfBaseException):
+    for e in chain:
+        if isinstance(e, OmegaConfBaseException) and "$" not in str(e).splitlines()[0]:
             msg = str(e).splitlines()[0]
             key = getattr(e, "full_key", None)
             if "not in struct" in msg or "Key '" in msg and "not" in msg:
                 return f"unknown config key {key or msg}: check the spelling (print the config with --cfg job)"
             return f"{key}: {msg}" if key else msg
-    first = str(exc).strip().splitlines()[0] if str(exc).strip() else exc.__class__.__name__
-    return first
+    lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
+    if not lines:
+        return exc.__class__.__name__
+    if len(lines) > 1 and lines[1].startswith("Available options"):
+        options = []
+        for ln in lines[2:]:
+            if ln.startswith("Config search path"):
+                break
+            options.append(ln)
+        return f"{lines[0]} (available: {', '.join(options)})"
+    return lines[0]
 
 
 def fail(prog: str, message: str, code: int = 2) -> None:
@@ -127,8 +149,12 @@ def precheck(config_name: str, args: list[str], validate: Callable[[DictConfig],
         GlobalHydra.instance().clear()
 
 
-def run_stage(prog: str, config_name: str, task: Callable[[DictConfig], object],
-              validate: Callable[[DictConfig], None] | None = None) -> None:
+def run_stage(
+    prog: str,
+    config_name: str,
+    task: Callable[[DictConfig], object],
+    validate: Callable[[DictConfig], None] | None = None,
+) -> None:
     """The body of a ``beast-*`` console script."""
     import hydra
 

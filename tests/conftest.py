@@ -1,0 +1,41 @@
+"""Shared fixtures: the real configs composed with hydra.compose and shrunk, not test configs."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+import augment.config  # noqa: F401  (registers the structured config)
+from sim.stage import CONF_DIR
+
+ROOT = Path(__file__).resolve().parent.parent
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
+os.environ.setdefault("HF_DATASETS_OFFLINE", "1")
+os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
+
+
+def compose_config(name: str, overrides: list[str] | None = None):
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(name, overrides=overrides or [])
+
+
+def run_cli(args: list[str], cwd: Path, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    """Run a console script the way a user does (``python -m <module>`` of the entry point)."""
+    full_env = {**os.environ, **(env or {})}
+    return subprocess.run([sys.executable, *args], cwd=cwd, env=full_env, capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="session")
+def small_data(tmp_path_factory) -> Path:
+    """The small experiment's datasets, generated once per test session by the real stage."""
+    from augment.cli import augment
+
+    out = tmp_path_factory.mktemp("data") / "small"
+    cfg = compose_config("augment", ["experiment=small", f"out_dir={out}", "progress=false", "seed=7"])
+    augment(cfg)
+    return out
