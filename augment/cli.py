@@ -15,7 +15,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 import augment.config  # noqa: F401  (registers the structured config)
-from augment.generate import SPLITS, generate_splits, summarise, summary_table, to_records
+from augment.generate import PROB_KEYS, SPLITS, generate_splits, summarise, summary_table, to_records
 from augment.grammar import GrammarError, load_templates
 from sim.files import atomic_directory, atomic_write_json
 from sim.ontology import OntologyError, load_ontology
@@ -44,18 +44,7 @@ def validate(cfg: DictConfig) -> None:
         total = sum(v for _, v in values)
         if total <= 0:
             raise StageError(f"data.sizes.{split} adds up to {total}: every split needs at least one example")
-    for key in (
-        "p_intro",
-        "p_ending",
-        "p_colour",
-        "p_size",
-        "p_object_relative",
-        "p_robot_relative",
-        "p_determiner_other",
-        "p_split_particle",
-        "p_pronoun_back_reference",
-        "p_correction",
-    ):
+    for key in PROB_KEYS:
         p = cfg.data[key]
         if not 0.0 <= p <= 1.0:
             raise StageError(f"data.{key}={p}: a probability must be between 0 and 1")

@@ -229,7 +229,10 @@ def test_interrupted_write_keeps_the_previous_output(small_data, tmp_path, monke
     assert [p.name for p in tmp_path.iterdir()] == ["data"]  # no temporary directory left behind
 
 
-def test_multirun_over_two_seeds(tmp_path):
+@pytest.mark.parametrize(
+    "launcher", [[], ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]], ids=["basic", "joblib"]
+)
+def test_multirun_over_two_seeds(tmp_path, launcher):
     res = run_cli(
         [
             "-m",
@@ -238,6 +241,7 @@ def test_multirun_over_two_seeds(tmp_path):
             "experiment=small",
             "seed=1,2",
             "progress=false",
+            *launcher,
             f"out_dir={tmp_path}/data_${{seed}}",
         ],
         cwd=tmp_path,
@@ -247,26 +251,6 @@ def test_multirun_over_two_seeds(tmp_path):
     a, b = (tmp_path / "data_1" / "train.jsonl"), (tmp_path / "data_2" / "train.jsonl")
     assert a.is_file() and b.is_file() and a.read_bytes() != b.read_bytes()
     assert list((tmp_path / "artifacts" / "hydra").rglob("multirun.yaml"))
-
-
-def test_joblib_launcher_sweep(tmp_path):
-    res = run_cli(
-        [
-            "-m",
-            "augment.cli",
-            "-m",
-            "experiment=small",
-            "seed=3,4",
-            "progress=false",
-            "hydra/launcher=joblib",
-            "hydra.launcher.n_jobs=2",
-            f"out_dir={tmp_path}/d_${{seed}}",
-        ],
-        cwd=tmp_path,
-        env={"BEAST_ARTIFACTS": str(tmp_path / "artifacts")},
-    )
-    assert res.returncode == 0, res.stderr[-2000:]
-    assert (tmp_path / "d_3" / "summary.json").is_file() and (tmp_path / "d_4" / "summary.json").is_file()
 
 
 @pytest.mark.parametrize("experiment", ["small", "paper"])

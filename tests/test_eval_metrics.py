@@ -38,14 +38,7 @@ def test_step_confusions():
         ("go to the cabinet and open it", [("goto", "cabinet"), ("open", "cabinet")]),
         (
             "please microwave the bread",
-            [
-                ("pickup", "bread"),
-                ("goto", "microwave"),
-                ("open", "microwave"),
-                ("place", "microwave"),
-                ("close", "microwave"),
-                ("toggle", "microwave"),
-            ],
+            load_ontology().expand("heat", {"X": "bread"}),
         ),
         ("turn around", [("rotate", "around")]),
         ("pick up the mug, no, the cup", [("pickup", "cup")]),
