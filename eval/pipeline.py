@@ -1,6 +1,7 @@
 """``beast-pipeline``: every stage in order, with the same overrides.
 
-Stages so far: augment. Later issues append train, eval and packaging here.
+Stages so far: augment. Later issues append train, eval and packaging here (it lives in
+`eval` because only `eval` may import every other package).
 """
 
 from __future__ import annotations
