@@ -1,0 +1,493 @@
+"""One skill per ontology action, behind a fidelity switch.
+
+A :class:`Skill` owns what does not depend on fidelity: resolving the target, the
+affordance check and every precondition that produces an Arena status (each status is raised
+by its real cause, see :data:`STATUSES`). The motion itself goes through a :class:`Motion`
+backend, which is what a fidelity is:
+
+- ``fast`` (:class:`FastMotion`): the base is teleported through its joints, the arm held in
+  its carry pose, a grasped object follows the grip site kinematically (its collisions off),
+  doors and drawers are driven through their joints, each followed by a short physics settle.
+- ``physics``: to plug in later, a :class:`Motion` that drives the robosuite controllers
+  (base velocity, OSC arm, gripper) to the same targets. Until then its skills answer
+  ``UnsupportedAction``.
+
+``skills_for(fidelity)`` returns ``{action: Skill}``; a skill is called as
+``skill(world, target) -> (status, resolved_instance, message, observation_or_None)``.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, Any
+
+import mujoco
+import numpy as np
+
+from sim import state as st
+from sim.objects import instance_symbol
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sim.world import World
+
+STATUSES = (
+    "ActionSuccessful",
+    "TargetOutOfRange",
+    "ObjectUnpowered",
+    "AlreadyHoldingObject",
+    "ObjectNotPickedUp",
+    "ReceptacleIsClosed",
+    "ReceptacleIsFull",
+    "UnsupportedNavigation",
+    "TargetInaccessible",
+    "InvalidCommand",
+    "UnsupportedAction",
+)
+OK = "ActionSuccessful"
+ROTATIONS = {"left_45": 45.0, "left_90": 90.0, "right_45": -45.0, "right_90": -90.0, "around": 180.0}
+
+
+class Failure(Exception):
+    """A precondition that failed: the status and a one-line reason."""
+
+    def __init__(self, status: str, message: str):
+        assert status in STATUSES, status
+        super().__init__(message)
+        self.status, self.message = status, message
+
+
+# -- motion backends -------------------------------------------------------------------------
+class Motion(ABC):
+    """How a fidelity moves the robot and the world; skills call only these."""
+
+    @abstractmethod
+    def drive_to(self, world: World, pose: tuple[float, float, float]) -> None: ...
+
+    @abstractmethod
+    def grasp(self, world: World, obj: str) -> None: ...
+
+    @abstractmethod
+    def release(self, world: World, obj: str, pos: np.ndarray) -> None: ...
+
+    @abstractmethod
+    def actuate(self, world: World, joint: str, value: float) -> None: ...
+
+    @abstractmethod
+    def press(self, world: World, joint: str, travel: float) -> None: ...
+
+
+class FastMotion(Motion):
+    """Kinematic motion plus a short physics settle after each step."""
+
+    def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
+        world.set_base_pose(*pose)
+        world.settle()
+
+    def grasp(self, world: World, obj: str) -> None:
+        world.held = obj
+        world._enable(obj, True)
+        for g in world.contact_geoms[obj]:  # carried objects pass through the world
+            world.m.geom_contype[g] = world.m.geom_conaffinity[g] = 0
+        world.set_gripper(closed=True)
+        world.settle()
+
+    def release(self, world: World, obj: str, pos: np.ndarray) -> None:
+        _, _, yaw = world.base_pose()
+        world.held = None
+        world._enable(obj, True)
+        world.set_object_pose(obj, pos, np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]))
+        world.set_gripper(closed=False)
+        world.settle()
+
+    def actuate(self, world: World, joint: str, value: float) -> None:
+        tray = world.m.joint(joint).bodyid
+        riders = []
+        if world.m.jnt_type[world.m.joint(joint).id] == mujoco.mjtJoint.mjJNT_SLIDE:
+            fixture = next((n for n, fx in world.env.fixtures.items() if joint.startswith(fx.naming_prefix)), None)
+            riders = st.contents(world, fixture) if fixture else []
+        before = world.d.xpos[tray].copy()
+        world.set_joint(joint, value)
+        mujoco.mj_kinematics(world.m, world.d)
+        delta = world.d.xpos[tray] - before
+        for obj in riders:  # what lies in a drawer slides with it
+            world.set_object_pose(
+                obj, st.object_pos(world, obj) + delta, world.d.xquat[world.env.movable_body_ids[obj]]
+            )
+        world.settle()
+
+    def press(self, world: World, joint: str, travel: float) -> None:
+        world.set_joint(joint, travel)
+        world.settle(world.cfg["physics"]["settle_steps"] // 3)
+        world.release_joint(joint)
+        world.set_joint(joint, 0.0, pin=False)
+        world.settle()
+
+
+class PhysicsMotion(Motion):
+    """Placeholder for controller-driven motion; every call says it is not implemented yet."""
+
+    def _todo(self, *_: Any) -> None:
+        raise Failure("UnsupportedAction", "the physics fidelity is not implemented yet; use fidelity='fast'")
+
+    drive_to = grasp = release = actuate = press = _todo  # type: ignore[assignment]
+
+
+# -- skills ----------------------------------------------------------------------------------
+class Skill(ABC):
+    """Target resolution and preconditions, shared by every fidelity; motion via ``self.motion``."""
+
+    action: str = ""
+    needs_object = True  # False: the action takes ``none`` as "no object" (look_around, unsure)
+
+    def __init__(self, motion: Motion):
+        self.motion = motion
+
+    def __call__(self, world: World, target: Any) -> tuple[str, str | None, str, Any]:
+        resolved: str | None = None
+        try:
+            resolved = self.resolve(world, target)
+            message, obs = self.run(world, resolved)
+            return OK, resolved, message, obs
+        except Failure as f:
+            return f.status, resolved, f.message, None
+
+    # target handling ---------------------------------------------------------------------
+    def resolve(self, world: World, target: Any) -> str:
+        onto = world.onto
+        if isinstance(target, np.ndarray):
+            inst = world.resolve_mask(target)
+            if inst is None:
+                raise Failure("TargetInaccessible", "the mask covers no object the robot can see")
+            symbol = instance_symbol(inst)
+            if symbol.endswith("_start"):
+                symbol, inst = symbol.removesuffix("_start"), inst.removesuffix("_start")
+            if not onto.is_afforded(self.action, symbol):
+                raise Failure("InvalidCommand", f"{self.action} is not afforded by {symbol}")
+            return inst
+        target = str(target)
+        symbol = target if target in onto.object_index else instance_symbol(target)
+        if symbol not in onto.object_index:
+            raise Failure("InvalidCommand", f"unknown object {target!r}")
+        if not onto.is_afforded(self.action, symbol):
+            raise Failure("InvalidCommand", f"{self.action} is not afforded by {symbol}")
+        if symbol in onto.kinds["direction"] or symbol in ("none", "previous"):
+            return self.resolve_special(world, symbol)
+        if target != symbol:  # an exact instance id: cup_2, button_red
+            if target not in world.instances_of(symbol):
+                raise Failure("TargetInaccessible", f"there is no {target} in this scene")
+            return target
+        candidates = world.instances_of(symbol)
+        if not candidates:
+            raise Failure("TargetInaccessible", f"there is no {symbol} in this scene")
+
+        def rank(inst: str) -> tuple:
+            return (
+                inst == world.held,
+                not world.is_accessible(inst),
+                not world.in_reach(inst),
+                world.distance_to(inst),
+            )
+
+        return min(candidates, key=rank)
+
+    def resolve_special(self, world: World, symbol: str) -> str:
+        if symbol != "none" or not self.needs_object:
+            return symbol
+        cands = [c for c in self.none_candidates(world) if world.in_reach(c)]
+        if not cands:
+            raise Failure("TargetInaccessible", f"{self.action} none: nothing in reach to act on")
+        return min(cands, key=world.distance_to)
+
+    def none_candidates(self, world: World) -> list[str]:
+        return []
+
+    # shared preconditions ------------------------------------------------------------------
+    @staticmethod
+    def need_reach(world: World, inst: str) -> None:
+        if not world.in_reach(inst):
+            raise Failure(
+                "TargetOutOfRange",
+                f"{inst} is {world.distance_to(inst):.2f} m away (reach {world.cfg['robot']['reach']} m)",
+            )
+
+    @staticmethod
+    def need_held(world: World) -> str:
+        if world.held is None:
+            raise Failure("ObjectNotPickedUp", "the robot is not holding anything")
+        return world.held
+
+    @staticmethod
+    def container_of(world: World, obj: str) -> str | None:
+        loc = st.location_of(world, obj)
+        return loc[1] if loc is not None else None
+
+    @abstractmethod
+    def run(self, world: World, target: str) -> tuple[str, Any]: ...
+
+
+class Goto(Skill):
+    action = "goto"
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        here = world.base_pose()
+        if target == "previous":
+            if world.previous is None:
+                raise Failure("UnsupportedNavigation", "there is no previous place to go back to")
+            pose = world.previous
+        else:
+            if target == world.held:
+                return f"already at {target} (held)", None
+            pose = world.approach_pose(target)
+        hit = world.base_collides(*pose)
+        if hit == "wall":
+            raise Failure("UnsupportedNavigation", f"the way to {target} leaves the room")
+        world.previous = here
+        self.motion.drive_to(world, pose)
+        return f"at {target}", None
+
+
+class Pickup(Skill):
+    action = "pickup"
+
+    def none_candidates(self, world: World) -> list[str]:
+        return [o for o in world.active if o != world.held and world.is_accessible(o)]
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        if world.held is not None:
+            raise Failure("AlreadyHoldingObject", f"already holding {world.held}")
+        box = self.container_of(world, target)
+        if box in world.env.fixtures and st.is_open(world, box) is False:
+            raise Failure("ReceptacleIsClosed", f"{target} is inside the closed {box}")
+        cup = st.covering_cup(world, target)
+        if cup is not None:
+            raise Failure("TargetInaccessible", f"{target} is covered by {cup}")
+        self.need_reach(world, target)
+        self.motion.grasp(world, target)
+        return f"holding {target}", None
+
+
+class Place(Skill):
+    action = "place"
+
+    def none_candidates(self, world: World) -> list[str]:
+        out = [f for f in world.env.fixtures if f in world.geometry.regions and world.onto.is_afforded("place", f)]
+        return out + [o for o in world.active if instance_symbol(o) in ("bowl", "plate") and o != world.held]
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        held = self.need_held(world)
+        if target == held:
+            raise Failure("InvalidCommand", f"cannot place {held} on itself")
+        if target in world.env.fixtures and st.is_open(world, target) is False:
+            raise Failure("ReceptacleIsClosed", f"the {target} is closed")
+        if target in world.env.movables and not world.is_accessible(target):
+            raise Failure("TargetInaccessible", f"{target} is covered")
+        self.need_reach(world, target)
+        cap = world.cfg["capacity"].get(instance_symbol(target))
+        if cap is not None and len(st.contents(world, target)) >= cap:
+            raise Failure("ReceptacleIsFull", f"the {target} already holds {cap} object(s)")
+        spot = world.free_spot(target, held)
+        if spot is None:
+            raise Failure("ReceptacleIsFull", f"no free spot for {held} in/on the {target}")
+        self.motion.release(world, held, spot)
+        if target == "fridge":
+            st.chill_contents(world)
+        return f"{held} on/in {target}", None
+
+
+class _OpenClose(Skill):
+    opening = True
+
+    def none_candidates(self, world: World) -> list[str]:
+        return [f for f in world.env.fixtures if f in world.onto.group("openable")]
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        self.need_reach(world, target)
+        fx = world.env.fixtures[target]
+        local = "door_hinge" if "door_hinge" in fx.joint_specs_local else "tray_slide"
+        spec = fx.joint_specs_local[local]
+        self.motion.actuate(world, fx.name_of(local), spec.open if self.opening else spec.closed)
+        if not self.opening and target == "fridge":
+            st.chill_contents(world)
+        return f"{target} {'open' if self.opening else 'closed'}", None
+
+
+class Open(_OpenClose):
+    action = "open"
+
+
+class Close(_OpenClose):
+    action = "close"
+    opening = False
+
+
+class Toggle(Skill):
+    action = "toggle"
+
+    def none_candidates(self, world: World) -> list[str]:
+        out = []
+        for sym in world.onto.group("toggleable"):
+            out += world.instances_of(sym)
+        return [o for o in out if o != "lever" or st.is_open(world, "fuse_box")]
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        cfg = world.cfg
+        if target == "lever" and st.is_open(world, "fuse_box") is False:
+            raise Failure("TargetInaccessible", "the lever is inside the closed fuse box")
+        self.need_reach(world, target)
+        device = "color_changer" if target.startswith("button_") else target
+        if device in cfg["powered_devices"] and not st.is_powered(world):
+            raise Failure("ObjectUnpowered", f"the {device} has no power (the fuse box lever is off)")
+        if target == "lever":
+            fx = world.env.fixtures["fuse_box"]
+            spec = fx.joint_specs_local["lever_hinge"]
+            value = spec.closed if st.is_powered(world) else spec.open
+            self.motion.actuate(world, fx.name_of("lever_hinge"), value)
+            chilled = st.chill_contents(world)
+            return f"power {'on' if st.is_powered(world) else 'off'}" + (
+                f"; chilled {chilled}" if chilled else ""
+            ), None
+        if target.startswith("button_"):
+            fx = world.env.fixtures["color_changer"]
+            self.motion.press(world, fx.name_of(f"{target}_press"), fx.joint_specs_local[f"{target}_press"].open)
+            colour = target.removeprefix("button_")
+            changed = st.recolour_contents(world, colour)
+            return f"recoloured {changed} {colour}", None
+        if target in ("microwave", "time_machine"):
+            fx = world.env.fixtures[target]
+            st.set_display(world, target, True)
+            self.motion.press(world, fx.name_of("start_press"), fx.joint_specs_local["start_press"].open)
+            changed = st.run_device(world, target)
+            st.set_display(world, target, False)
+            return f"{target} ran" + (f" on {changed}" if changed else " empty or open"), None
+        if target == "lamp":
+            st.set_lamp(world, not st.lamp_on(world))
+            world.settle()
+            return f"lamp {'on' if st.lamp_on(world) else 'off'}", None
+        if target == "sink":
+            st.set_water(world, not st.water_running(world))
+            world.settle()
+            return f"water {'on' if st.water_running(world) else 'off'}", None
+        raise Failure("InvalidCommand", f"{target} cannot be toggled")
+
+
+class Pour(Skill):
+    action = "pour"
+
+    def none_candidates(self, world: World) -> list[str]:
+        return ["sink"] + [o for o in world.active if instance_symbol(o) in world.onto.group("pour_target")]
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        held = self.need_held(world)
+        if target == held:
+            raise Failure("InvalidCommand", f"cannot pour {held} into itself")
+        if instance_symbol(held) not in world.onto.group("liquid_container"):
+            raise Failure("InvalidCommand", f"{held} cannot hold liquid to pour")
+        self.need_reach(world, target)
+        poured = world.devices.has(held, "filled")
+        world.devices.set(held, "filled", False)
+        if poured and instance_symbol(target) in world.onto.group("liquid_container"):
+            world.devices.set(target, "filled")
+        world.settle()
+        return (f"poured {held} into {target}" if poured else f"{held} was empty"), None
+
+
+class Fill(Skill):
+    action = "fill"
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        held = self.need_held(world)
+        if instance_symbol(held) not in world.onto.group("liquid_container"):
+            raise Failure("InvalidCommand", f"{held} cannot be filled with water")
+        self.need_reach(world, target)
+        st.set_water(world, True)
+        world.settle()
+        world.devices.set(held, "filled")
+        st.set_water(world, False)
+        return f"{held} filled", None
+
+
+class Clean(Skill):
+    action = "clean"
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        held = self.need_held(world)
+        self.need_reach(world, target)
+        st.set_water(world, True)
+        world.settle()
+        world.devices.set(held, "dirty", False)
+        world.devices.set(held, "cleaned")
+        st.set_water(world, False)
+        return f"{held} cleaned", None
+
+
+class Rotate(Skill):
+    action = "rotate"
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        x, y, yaw = world.base_pose()
+        new = (x, y, yaw + math.radians(ROTATIONS[target]))
+        hit = world.base_collides(*new)
+        if hit is not None:
+            raise Failure("UnsupportedNavigation", f"turning {target} would hit the {hit}")
+        self.motion.drive_to(world, new)
+        return f"turned {target}", None
+
+
+class Move(Skill):
+    action = "move"
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        x, y, yaw = world.base_pose()
+        step = world.cfg["robot"]["move_step"] * (1 if target == "forward" else -1)
+        new = (x + step * math.cos(yaw), y + step * math.sin(yaw), yaw)
+        hit = world.base_collides(*new)
+        if hit is not None:
+            raise Failure("UnsupportedNavigation", f"moving {target} would hit the {hit}")
+        self.motion.drive_to(world, new)
+        return f"moved {target}", None
+
+
+class LookAround(Skill):
+    action = "look_around"
+    needs_object = False
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        views = world.look_around()
+        obs = world.observe()
+        obs.views = views
+        return "four views", obs
+
+
+class Unsure(Skill):
+    action = "unsure"
+    needs_object = False
+
+    def run(self, world: World, target: str) -> tuple[str, Any]:
+        return "ask the user what they meant", None
+
+
+SKILLS: tuple[type[Skill], ...] = (
+    Goto,
+    Pickup,
+    Place,
+    Open,
+    Close,
+    Toggle,
+    Pour,
+    Fill,
+    Clean,
+    Rotate,
+    Move,
+    LookAround,
+    Unsure,
+)
+MOTIONS: dict[str, type[Motion]] = {"fast": FastMotion, "physics": PhysicsMotion}
+
+
+def skills_for(fidelity: str) -> dict[str, Skill]:
+    """The skill table of a fidelity (``fast``; ``physics`` is a stub that answers UnsupportedAction)."""
+    if fidelity not in MOTIONS:
+        raise ValueError(f"unknown fidelity {fidelity!r}; choose one of {sorted(MOTIONS)}")
+    motion = MOTIONS[fidelity]()
+    return {cls.action: cls(motion) for cls in SKILLS}

@@ -1,0 +1,316 @@
+"""The robosuite world in fast fidelity: skills, statuses, determinism, scene specs, rendering.
+
+One world (one compiled env) per module; every test resets it to the scene it needs.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from sim.ontology import default_ontology  # noqa: E402
+from sim.scene import SceneError, SceneSpec, sample_scene  # noqa: E402
+from sim.skills import STATUSES  # noqa: E402
+
+HAND_WRITTEN = """
+powered: false
+seed: 7
+fixtures:
+  table: {slot: 1, colour: white}
+  fridge: {slot: 4}
+objects:
+  - {id: milk, on: fridge}
+  - {id: cup, on: table}
+  - {id: apple, under: cup}
+  - {id: mug, on: counter, dirty: true}
+  - {id: bread, on: counter}
+  - {id: bowl, on: table}
+  - {id: lemon, on: color_changer}
+"""
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory):
+    from sim.world import World
+
+    path = tmp_path_factory.mktemp("scene") / "kitchen.yaml"
+    path.write_text(HAND_WRITTEN)
+    w = World(path, camera_size=64)
+    w.spec_path = path
+    return w
+
+
+def run(world, plan):
+    return [(a, t, world.execute([(a, t)])[0]) for a, t in plan]
+
+
+def statuses(world, plan):
+    return [r.status for _, _, r in run(world, plan)]
+
+
+def test_robosuite_make_with_camera_args():
+    import robosuite
+
+    import sim.env  # noqa: F401  (registers BeastKitchen)
+
+    env = robosuite.make(
+        "BeastKitchen",
+        robots="PandaOmron",
+        use_camera_obs=True,
+        has_offscreen_renderer=True,
+        camera_names="beast_head",
+        camera_heights=32,
+        camera_widths=32,
+        camera_depths=True,
+        camera_segmentations="instance",
+    )
+    try:
+        obs = env.reset()
+        assert obs["beast_head_image"].shape == (32, 32, 3)
+        assert obs["beast_head_depth"].shape[:2] == (32, 32)
+        assert obs["beast_head_segmentation_instance"].max() > 0
+        assert env.action_dim == 12 and "base" in env.robots[0]._action_split_indexes
+    finally:
+        env.close()
+
+
+def test_hand_written_scene_loads(world):
+    world.reset(world.spec_path)
+    p = set(world.predicates())
+    assert ("inside", "milk", "fridge") in p
+    assert ("under", "apple", "cup") in p
+    assert ("on", "bowl", "table") in p
+    assert ("closed", "fridge") in p
+    assert ("powered",) not in p
+    assert ("dirty", "mug") in p
+
+
+def test_every_skill_succeeds(world):
+    world.reset(world.spec_path)
+    plan = [
+        ("goto", "fuse_box"),
+        ("open", "fuse_box"),
+        ("toggle", "lever"),
+        ("close", "fuse_box"),
+        ("goto", "fridge"),
+        ("open", "fridge"),
+        ("pickup", "milk"),
+        ("goto", "table"),
+        ("place", "table"),
+        ("goto", "color_changer"),
+        ("pickup", "lemon"),
+        ("goto", "counter"),
+        ("place", "counter"),
+        ("goto", "table"),
+        ("pickup", "cup"),
+        ("place", "table"),
+        ("pickup", "apple"),
+        ("goto", "color_changer"),
+        ("place", "color_changer"),
+        ("toggle", "button_blue"),
+        ("pickup", "apple"),
+        ("goto", "counter"),
+        ("place", "counter"),
+        ("pickup", "mug"),
+        ("goto", "sink"),
+        ("clean", "sink"),
+        ("fill", "sink"),
+        ("goto", "table"),
+        ("pour", "bowl"),
+        ("place", "table"),
+        ("goto", "counter"),
+        ("pickup", "bread"),
+        ("goto", "microwave"),
+        ("open", "microwave"),
+        ("place", "microwave"),
+        ("close", "microwave"),
+        ("toggle", "microwave"),
+        ("goto", "lamp"),
+        ("toggle", "lamp"),
+        ("goto", "sink"),
+        ("toggle", "sink"),
+        ("rotate", "left_90"),
+        ("rotate", "right_45"),
+        ("move", "backward"),
+        ("move", "forward"),
+        ("look_around", "none"),
+        ("unsure", "none"),
+        ("goto", "previous"),
+        ("goto", "drawer"),
+        ("open", "drawer"),
+        ("close", "drawer"),
+        ("goto", "cabinet"),
+        ("open", "cabinet"),
+        ("close", "cabinet"),
+    ]
+    done = run(world, plan)
+    failed = [(a, t, r.status, r.message) for a, t, r in done if not r.success]
+    assert not failed
+    assert {a for a, _, _ in done} == set(default_ontology().actions)
+    p = set(world.predicates())
+    for pred in [
+        ("powered",),
+        ("chilled", "milk"),
+        ("on", "milk", "table"),
+        ("colour", "apple", "blue"),
+        ("cleaned", "mug"),
+        ("filled", "bowl"),
+        ("heated", "bread"),
+        ("inside", "bread", "microwave"),
+        ("on", "lamp"),
+        ("on", "sink"),
+        ("open", "fridge"),
+        ("closed", "drawer"),
+    ]:
+        assert pred in p, pred
+    assert ("dirty", "mug") not in p
+
+
+def test_every_status_has_its_cause(world):
+    world.reset(world.spec_path)
+    seen = {}
+
+    def expect(action, target, status):
+        r = world.execute([(action, target)])[0]
+        assert r.status == status, (action, target, r.status, r.message)
+        seen[status] = True
+
+    expect("toggle", "lamp", "TargetOutOfRange")  # from the room centre
+    expect("place", "table", "ObjectNotPickedUp")  # nothing held
+    expect("pickup", "fridge", "InvalidCommand")  # not afforded
+    expect("fly", "none", "UnsupportedAction")  # no such action
+    expect("goto", "previous", "UnsupportedNavigation")  # nowhere to go back to
+    expect("goto", "lamp", "ActionSuccessful")
+    expect("toggle", "lamp", "ObjectUnpowered")  # fuse box lever is off
+    expect("goto", "fridge", "ActionSuccessful")
+    expect("pickup", "milk", "ReceptacleIsClosed")  # inside the closed fridge
+    expect("goto", "table", "ActionSuccessful")
+    expect("pickup", "apple", "TargetInaccessible")  # under the cup
+    expect("pickup", "bowl", "ActionSuccessful")
+    expect("pickup", "cup", "AlreadyHoldingObject")
+    expect("goto", "microwave", "ActionSuccessful")
+    expect("place", "microwave", "ReceptacleIsClosed")
+    expect("open", "microwave", "ActionSuccessful")
+    expect("place", "microwave", "ActionSuccessful")
+    expect("goto", "counter", "ActionSuccessful")
+    expect("pickup", "bread", "ActionSuccessful")
+    expect("goto", "microwave", "ActionSuccessful")
+    expect("place", "microwave", "ReceptacleIsFull")  # capacity 1
+    assert set(seen) == set(STATUSES)
+
+
+def test_batch_stops_at_first_failure(world):
+    world.reset(world.spec_path)
+    out = world.execute([("goto", "fridge"), ("pickup", "milk"), ("open", "fridge")])
+    assert [r.status for r in out] == ["ActionSuccessful", "ReceptacleIsClosed"]
+    assert out[-1].observation is not None and out[-1].observation.rgb.shape == (64, 64, 3)
+
+
+def test_same_seed_same_scene_and_state(world):
+    assert sample_scene(11).to_dict() == sample_scene(11).to_dict()
+    plans = []
+    for _ in range(2):
+        world.reset(11)
+        spec = world.spec.to_dict()
+        target = sorted(world.active)[0]
+        world.execute([("goto", target), ("pickup", target), ("goto", "table"), ("place", "table")])
+        pos = {o: np.round(world.d.xpos[world.env.movable_body_ids[o]], 4).tolist() for o in world.active}
+        plans.append((spec, world.predicates(), pos))
+    assert plans[0] == plans[1]
+
+
+def test_sampled_scenes_are_valid(world):
+    for seed in range(20):
+        world.reset(seed)
+        placed = {p[1] for p in world.predicates() if p[0] in ("on", "inside", "under")}
+        assert placed == world.active, seed
+
+
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"objects": [{"id": "unicorn", "on": "table"}]}, "unknown object"),
+        ({"objects": [{"id": "apple", "on": "lamp"}]}, "not a receptacle"),
+        ({"objects": [{"id": "apple"}]}, "exactly one of"),
+        ({"objects": [{"id": "apple", "under": "mug"}, {"id": "mug", "on": "table"}]}, "only a cup"),
+        ({"fixtures": {"toaster": {}}}, "unknown fixture"),
+        ({"objects": [{"id": "apple", "on": "table", "colour": "plaid"}]}, "unknown colour"),
+    ],
+)
+def test_invalid_specs_fail_clearly(bad, message):
+    with pytest.raises(SceneError, match=message) as e:
+        SceneSpec.from_dict(bad)
+    assert "\n" not in str(e.value)
+
+
+def test_overlapping_placements_fail_clearly(world):
+    spec = SceneSpec.from_dict(
+        {"objects": [{"id": "plate", "on": "table", "xy": [0, 0]}, {"id": "bowl", "on": "table", "xy": [0, 0]}]}
+    )
+    with pytest.raises(SceneError, match="no free spot"):
+        world.reset(spec)
+    world.reset(world.spec_path)
+
+
+def test_spec_round_trips(tmp_path):
+    spec = sample_scene(3)
+    for name in ("s.yaml", "s.json"):
+        spec.save(tmp_path / name)
+        assert SceneSpec.load(tmp_path / name).to_dict() == spec.to_dict()
+
+
+def test_lamp_changes_pixels(world):
+    world.reset(world.spec_path)
+    world.execute([("goto", "fuse_box"), ("open", "fuse_box"), ("toggle", "lever"), ("goto", "lamp")])
+    world.execute([("rotate", "right_45")])  # the bulb sits above the view centre; look from the side
+    off = world.render(camera="overview", size=64).rgb.astype(int)
+    world.execute([("toggle", "lamp")])
+    on = world.render(camera="overview", size=64).rgb.astype(int)
+    assert np.abs(on - off).sum() > 0
+    assert ("on", "lamp") in world.predicates()
+
+
+def test_depth_is_metric_and_backprojects_onto_the_object(world):
+    from sim.camera import backproject
+
+    world.reset(world.spec_path)
+    world.execute([("goto", "counter")])
+    obs = world.observe(size=64)
+    assert "mug" in obs.visible or "bread" in obs.visible
+    name = "mug" if "mug" in obs.visible else "bread"
+    pts = backproject(obs.depth, obs.K, obs.T_world_cam, obs.mask_of(name))
+    body = world.d.xpos[world.env.movable_body_ids[name]]
+    assert np.linalg.norm(pts.mean(0) - body) < 0.08
+    cam = obs.T_world_cam[:3, 3]
+    assert 0.3 < float(np.median(obs.depth[obs.mask_of(name)])) < np.linalg.norm(body - cam) + 0.1
+
+
+def test_mask_target_resolves_by_iou(world):
+    world.reset(world.spec_path)
+    world.execute([("goto", "counter")])
+    obs = world.observe(size=64)
+    name = obs.visible[[instance in world.active for instance in obs.visible].index(True)]
+    r = world.execute([("pickup", obs.mask_of(name))])[0]
+    assert r.status == "ActionSuccessful" and r.resolved == name and world.held == name
+
+
+def test_look_around_returns_four_views_and_keeps_the_world(world):
+    world.reset(world.spec_path)
+    before = world.d.qpos.copy()
+    r = world.execute([("look_around", "none")])[0]
+    assert r.success and len(r.observation.views) == 4
+    assert np.allclose(before[world._robot_qadr], world.d.qpos[world._robot_qadr], atol=1e-6)
+
+
+def test_physics_fidelity_is_pluggable_but_unsupported(world):
+    from sim.skills import skills_for
+
+    skills = skills_for("physics")
+    assert set(skills) == set(default_ontology().actions)
+    status, _, _, _ = skills["goto"](world, "table")
+    assert status == "UnsupportedAction"
