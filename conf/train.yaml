@@ -22,3 +22,5 @@ cache_dir: ${paths.artifacts}/cache/encoder
 ontology_dir: ${paths.conf}/ontology
 progress: true
 resume: true
+package: true                  # package the result as the runtime bundle that `beast parse` loads
+runtime_dir: ${paths.runtime}

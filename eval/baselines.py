@@ -11,7 +11,7 @@
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -173,45 +173,67 @@ class KeywordRuleParser:
 
 
 class NearestNeighbourParser:
-    """Label of the most similar train instruction (cosine over mean-pooled encoder states)."""
+    """Label of the most similar train instruction (cosine over mean-pooled encoder states).
+
+    ``embed`` maps texts to L2-normalised vectors ``[N, H]``; :func:`mean_pooled` makes one
+    from the predictor's cached encoder states, :meth:`from_encoder` runs the encoder itself.
+    """
 
     def __init__(
         self,
+        embed: Callable[[list[str]], np.ndarray],
+        train_texts: Sequence[str],
+        train_labels: Sequence[Sequence[Pair]],
+    ):
+        self.embed = embed
+        self.labels = [[tuple(s) for s in lab] for lab in train_labels]
+        self.bank = embed(list(train_texts))  # [N, H]
+
+    @classmethod
+    def from_encoder(
+        cls,
         encoder_path: str,
         train_texts: Sequence[str],
         train_labels: Sequence[Sequence[Pair]],
         batch_size: int = 64,
         max_length: int = 64,
-    ):
+    ) -> NearestNeighbourParser:
         import torch
         from transformers import AutoModel, AutoTokenizer
 
-        self.torch = torch
-        self.tok = AutoTokenizer.from_pretrained(encoder_path)
-        self.model = AutoModel.from_pretrained(encoder_path).eval()
-        self.batch_size, self.max_length = batch_size, max_length
-        self.labels = [[tuple(s) for s in lab] for lab in train_labels]
-        self.bank = self.embed(list(train_texts))
+        tok = AutoTokenizer.from_pretrained(encoder_path)
+        model = AutoModel.from_pretrained(encoder_path).eval()
 
-    def embed(self, texts: list[str]) -> np.ndarray:
-        torch = self.torch
-        out = []
-        with torch.no_grad():
-            for i in range(0, len(texts), self.batch_size):
-                batch = self.tok(
-                    texts[i : i + self.batch_size],
-                    padding=True,
-                    truncation=True,
-                    max_length=self.max_length,
-                    return_tensors="pt",
-                )
-                hidden = self.model(**batch).last_hidden_state  # [B, T, H]
-                mask = batch["attention_mask"].unsqueeze(-1).float()  # [B, T, 1]
-                pooled = (hidden * mask).sum(1) / mask.sum(1).clamp(min=1.0)  # [B, H]
-                out.append(torch.nn.functional.normalize(pooled, dim=-1).numpy())
-        return np.concatenate(out) if out else np.zeros((0, self.model.config.hidden_size), np.float32)
+        def embed(texts: list[str]) -> np.ndarray:
+            out = []
+            with torch.no_grad():
+                for i in range(0, len(texts), batch_size):
+                    batch = tok(
+                        texts[i : i + batch_size],
+                        padding=True,
+                        truncation=True,
+                        max_length=max_length,
+                        return_tensors="pt",
+                    )
+                    hidden = model(**batch).last_hidden_state  # [B, T, H]
+                    mask = batch["attention_mask"].unsqueeze(-1).float()  # [B, T, 1]
+                    pooled = (hidden * mask).sum(1) / mask.sum(1).clamp(min=1.0)  # [B, H]
+                    out.append(torch.nn.functional.normalize(pooled, dim=-1).numpy())
+            return np.concatenate(out) if out else np.zeros((0, model.config.hidden_size), np.float32)
+
+        return cls(embed, train_texts, train_labels)
 
     def parse_batch(self, texts: list[str]) -> list[list[Pair]]:
-        q = self.embed(texts)
+        q = self.embed(texts)  # [M, H]
         best = (q @ self.bank.T).argmax(axis=1)
         return [list(self.labels[i]) for i in best]
+
+
+def mean_pooled(cached) -> Callable[[list[str]], np.ndarray]:
+    """An ``embed`` function over cached encoder states (``CachedEncodings``): masked mean, L2-normalised."""
+
+    def embed(texts: list[str]) -> np.ndarray:
+        vecs = np.stack([cached.get(t).float().mean(0).numpy() for t in texts]) if texts else np.zeros((0, 1))
+        return vecs / np.linalg.norm(vecs, axis=1, keepdims=True).clip(min=1e-12)
+
+    return embed

@@ -14,6 +14,8 @@ import augment.config  # noqa: F401  (registers the structured config)
 from sim.stage import CONF_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (Mesa's software EGL)
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 os.environ.setdefault("HF_DATASETS_OFFLINE", "1")
 os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
@@ -39,3 +41,31 @@ def small_data(tmp_path_factory) -> Path:
     cfg = compose_config("augment", ["experiment=small", f"out_dir={out}", "progress=false", "seed=7"])
     augment(cfg)
     return out
+
+
+@pytest.fixture(scope="session")
+def tiny_bundle(small_data, tmp_path_factory) -> Path:
+    """A runtime bundle from a short real training run (beast-train packages it)."""
+    root = tmp_path_factory.mktemp("bundle")
+    res = run_cli(
+        [
+            "-m",
+            "train.cli",
+            f"data_dir={small_data}",
+            f"out_dir={root / 'pred'}",
+            f"runtime_dir={root / 'runtime'}",
+            f"cache_dir={root / 'cache'}",
+            "progress=false",
+            "trainer.epochs=3",
+            "trainer.finetune_epochs=1",
+            "trainer.lr=1e-3",
+            "trainer.max_train_examples=400",
+            "trainer.eval_splits=[compound]",
+            "trainer.max_eval_examples=20",
+            "trainer.num_threads=2",
+        ],
+        cwd=root,
+        env={"BEAST_ARTIFACTS": str(root / "artifacts")},
+    )
+    assert res.returncode == 0, res.stderr[-3000:]
+    return root / "runtime"

@@ -32,6 +32,9 @@ def validate(cfg: DictConfig) -> None:
             raise StageError(f"trainer.eval_splits names unknown split {split!r}; use some of {list(SPLITS)}")
         if not (data / f"{split}.jsonl").is_file():
             raise StageError(f"trainer.eval_splits: {data / (split + '.jsonl')} does not exist")
+    runtime = Path(cfg.runtime_dir)
+    if cfg.package and runtime.exists() and not runtime.is_dir():
+        raise StageError(f"runtime_dir={runtime} is a file; give a directory path (or package=false)")
     out = Path(cfg.out_dir)
     if out.exists() and not out.is_dir():
         raise StageError(f"out_dir={out} is a file; give a directory path")
@@ -78,9 +81,14 @@ def train(cfg: DictConfig) -> dict:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")  # nothing may download
     os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
     os.environ.setdefault("TOKENIZERS_PARALLELISM", "false")
+    from train.bundle import package_bundle
     from train.predictor.training import train_predictor
 
-    return train_predictor(cfg)
+    metrics = train_predictor(cfg)
+    if cfg.package:
+        package_bundle(cfg.out_dir, cfg.runtime_dir, cfg.ontology_dir)
+        print(f"packaged the runtime bundle at {cfg.runtime_dir} (beast parse loads it)")
+    return metrics
 
 
 def main() -> None:

@@ -44,6 +44,8 @@ class TrainConfig:
     ontology_dir: str = MISSING
     progress: bool = True
     resume: bool = True
+    package: bool = True  # copy the trained predictor into the runtime bundle (runtime_dir)
+    runtime_dir: str = MISSING
     paths: Paths = field(default_factory=Paths)
     data: AugmentData = field(default_factory=AugmentData)  # so that experiment files shared with beast-augment compose
     model: PredictorModelConfig = field(default_factory=PredictorModelConfig)
