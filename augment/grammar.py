@@ -594,7 +594,13 @@ class Grammar:
             and rng.random() < self.p["p_pronoun_back_reference"]
         ):
             second = self.back_reference(rng, first.main_object, first.meta["intent"].split(":")[1])
-        if second is None:
+        # an independent second clause acts on another object: "grab the can and put the can in
+        # the microwave" would label two pickups of one can
+        while second is None or (
+            second.main_object is not None
+            and second.main_object == first.main_object
+            and not second.meta.get("pronoun")
+        ):
             r = rng.random()
             second = (
                 self.simple_clause(rng)

@@ -1,7 +1,7 @@
 # Sizes, probabilities and held-out wording of the augmented instruction data.
 # Validation sub-splits follow the BEAST paper's scale (Section 3.4.1).
 sizes:
-  train: {complex: 12000, combinations: 8500, compound: 5000, none: 2000, navigation: 1800, unsure: 700}
+  train: {complex: 11000, combinations: 7500, compound: 7000, none: 2000, navigation: 1800, unsure: 700}
   unsure: 150
   none: 725
   navigation: 725
