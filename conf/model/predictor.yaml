@@ -10,5 +10,5 @@ n_encoder_layers: 2
 n_decoder_layers: 2
 dim_feedforward: 512
 dropout: 0.1
-max_steps: 12              # most (action, object) pairs one instruction decodes to
+max_steps: 16              # most (action, object) pairs one instruction decodes to (two recipes + turns: 14)
 confidence_threshold: 0.2  # a parse less likely than this (product of step probabilities) becomes unsure

@@ -33,7 +33,7 @@ class PredictorConfig:
     n_decoder_layers: int = 2
     dim_feedforward: int = 512
     dropout: float = 0.1
-    max_steps: int = 12  # most (action, object) pairs one instruction decodes to
+    max_steps: int = 16  # most (action, object) pairs one instruction decodes to
     # Confidence of a parse = product of its step probabilities, the EOS step included.
     # Below this the parse is replaced by [("unsure", "none")]; 0 disables it.
     confidence_threshold: float = 0.2
