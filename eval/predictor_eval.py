@@ -9,7 +9,6 @@ in-distribution validation splits, as the paper's "Augmented Dataset" row); with
 from __future__ import annotations
 
 import hashlib
-import json
 import random
 import time
 from collections import defaultdict
@@ -21,6 +20,7 @@ from omegaconf import DictConfig
 
 from eval.baselines import KeywordRuleParser, NearestNeighbourParser, mean_pooled
 from eval.metrics import full_sequence_metrics, step_confusions
+from sim.files import read_jsonl
 from sim.stage import StageError
 
 AUGMENTED_PARTS = ("unsure", "none", "navigation", "compound", "complex", "combinations")
@@ -30,16 +30,12 @@ def read_examples(path: Path, onto, max_examples: int = 0, seed: int = 0) -> lis
     """Rows of a JSONL file as predictor Examples; any bad row is a one-line error naming it."""
     from train.predictor.processor_predictor import Example
 
-    if not path.is_file():
-        raise StageError(f"{path} does not exist")
+    try:
+        rows = read_jsonl(path)
+    except (FileNotFoundError, ValueError) as e:
+        raise StageError(str(e)) from e
     out = []
-    for i, line in enumerate(path.read_text().splitlines(), 1):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError as e:
-            raise StageError(f"{path} line {i}: not valid JSON ({e.msg})") from e
+    for i, row in rows:
         if not isinstance(row, dict) or not isinstance(row.get("instruction"), str) or "actions" not in row:
             raise StageError(f'{path} line {i}: needs "instruction" (a string) and "actions" ([[action, object], ...])')
         acts = row["actions"]

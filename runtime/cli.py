@@ -17,6 +17,8 @@ import re
 import sys
 from pathlib import Path
 
+from sim.files import read_jsonl
+
 DEFAULT_BUNDLE = Path(os.environ.get("BEAST_ARTIFACTS", "artifacts")) / "runtime"
 
 
@@ -33,16 +35,14 @@ def read_texts(args: argparse.Namespace, key: str) -> list[str]:
             raise InputError(f"nothing to {args.command}: give one or more texts, or --file F.jsonl")
         return list(args.text)
     path = Path(args.file)
-    if not path.is_file():
-        raise InputError(f"--file {path} does not exist")
+    try:
+        rows = read_jsonl(path)
+    except FileNotFoundError as e:
+        raise InputError(f"--file {e}") from e
+    except ValueError as e:
+        raise InputError(str(e)) from e
     texts = []
-    for i, line in enumerate(path.read_text().splitlines(), 1):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError as e:
-            raise InputError(f"{path} line {i}: not valid JSON ({e.msg})") from e
+    for i, row in rows:
         value = row.get(key, row.get("instruction", row.get("utterance"))) if isinstance(row, dict) else None
         if not isinstance(value, str):
             raise InputError(f'{path} line {i}: needs a string field "{key}"')
