@@ -149,6 +149,20 @@ def precheck(config_name: str, args: list[str], validate: Callable[[DictConfig],
         GlobalHydra.instance().clear()
 
 
+def _write_job_metrics(result: object) -> None:
+    """The task's metrics as ``metrics.json`` in the Hydra job's output directory (for sweep summaries)."""
+    import json
+
+    from hydra.core.hydra_config import HydraConfig
+
+    from sim.files import atomic_write_text
+
+    if not isinstance(result, dict) or not HydraConfig.initialized():
+        return
+    out = Path(HydraConfig.get().runtime.output_dir)
+    atomic_write_text(out / "metrics.json", json.dumps(result, indent=2, sort_keys=True, default=str) + "\n")
+
+
 def run_stage(
     prog: str,
     config_name: str,
@@ -168,7 +182,9 @@ def run_stage(
         try:
             if validate is not None:
                 validate(cfg)
-            return task(cfg)
+            result = task(cfg)
+            _write_job_metrics(result)
+            return result
         except StageError as e:
             fail(prog, str(e))
         except KeyboardInterrupt:

@@ -251,6 +251,38 @@ def test_multirun_over_two_seeds(tmp_path, launcher):
     a, b = (tmp_path / "data_1" / "train.jsonl"), (tmp_path / "data_2" / "train.jsonl")
     assert a.is_file() and b.is_file() and a.read_bytes() != b.read_bytes()
     assert list((tmp_path / "artifacts" / "hydra").rglob("multirun.yaml"))
+    summary = list((tmp_path / "artifacts" / "hydra" / "augment").rglob("sweep_summary.md"))
+    assert len(summary) == 1
+    lines = summary[0].read_text().splitlines()
+    assert len(lines) == 4 and "seed=1" in lines[2] and "seed=2" in lines[3] and "| done |" in lines[2]
+    assert (summary[0].parent / "sweep_summary.csv").read_text().count("\n") == 3
+
+
+def test_submitit_local_launcher(tmp_path):
+    res = run_cli(
+        [
+            "-m",
+            "augment.cli",
+            "-m",
+            "experiment=small",
+            "seed=5,6",
+            "progress=false",
+            "hydra/launcher=submitit_local",
+            f"out_dir={tmp_path}/s_${{seed}}",
+        ],
+        cwd=tmp_path,
+        env={"BEAST_ARTIFACTS": str(tmp_path / "artifacts")},
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert (tmp_path / "s_5" / "train.jsonl").is_file() and (tmp_path / "s_6" / "train.jsonl").is_file()
+
+
+def test_slurm_launcher_config_composes(tmp_path):
+    res = run_cli(
+        ["-m", "augment.cli", "hydra/launcher=cluster", "--cfg", "hydra", "-p", "hydra.launcher"], cwd=tmp_path
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "SlurmLauncher" in res.stdout and "timeout_min: 240" in res.stdout
 
 
 @pytest.mark.parametrize("experiment", ["small", "paper"])
