@@ -120,21 +120,25 @@ class World:
         self.m: mujoco.MjModel = env.sim.model._model
         self.d: mujoco.MjData = env.sim.data._data
         m = self.m
-        self._orig = {
-            k: getattr(m, k).copy()
-            for k in (
-                "geom_rgba",
-                "geom_matid",
-                "geom_contype",
-                "geom_conaffinity",
-                "mat_rgba",
-                "mat_emission",
-                "light_active",
-                "body_pos",
-                "body_quat",
-                "body_gravcomp",
-            )
-        }
+        # the model as compiled, snapshotted once per cached env: a second World in the same
+        # process must not take a scene's changes (colours, parked objects) for the original
+        if not hasattr(env, "_beast_original_model"):
+            env._beast_original_model = {
+                k: getattr(m, k).copy()
+                for k in (
+                    "geom_rgba",
+                    "geom_matid",
+                    "geom_contype",
+                    "geom_conaffinity",
+                    "mat_rgba",
+                    "mat_emission",
+                    "light_active",
+                    "body_pos",
+                    "body_quat",
+                    "body_gravcomp",
+                )
+            }
+        self._orig = env._beast_original_model
         self._base_qadr = [m.jnt_qposadr[m.joint(j).id] for j in BASE_JOINTS]
         robot_joints = [
             j for j in range(m.njnt) if m.joint(j).name.startswith(("mobilebase0_", "robot0_", "gripper0_"))
