@@ -125,17 +125,16 @@ def evaluate_predictor(cfg: DictConfig) -> dict[str, Any]:
         sources = {"external": read_examples(path, onto, int(cfg.max_examples), int(cfg.seed))}
     else:
         data = Path(cfg.data_dir)
-        sources = {
-            s: read_examples(data / f"{s}.jsonl", onto, int(cfg.max_examples), int(cfg.seed)) for s in cfg.splits
-        }
+        splits = list(cfg.splits)
+        if (data / "trajectory_val.jsonl").is_file() and "trajectory_val" not in splits:
+            splits.append("trajectory_val")  # the paper's "Trajectory Dataset" row, once beast-trajectory ran
+        sources = {s: read_examples(data / f"{s}.jsonl", onto, int(cfg.max_examples), int(cfg.seed)) for s in splits}
 
     results: dict[str, Any] = {}
-    feats_by_source = {}
     for name, examples in sources.items():
         texts = [e.instruction for e in examples]
         tag = name if name != "external" else "external-" + hashlib.sha256(str(cfg.external).encode()).hexdigest()[:8]
         feats = cache.load_or_encode(texts, tag) if cache else None
-        feats_by_source[name] = feats
         results[name] = score_source(bundle, examples, feats, cfg)
         if name == "external":
             by_cat = defaultdict(list)

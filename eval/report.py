@@ -6,6 +6,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+PAPER_ROW = {"trajectory_val": "trajectory"}  # our split name -> the paper's Table 1 row
 ORDER = (
     "augmented",
     "compound",
@@ -41,7 +42,7 @@ def table1(metrics: dict[str, Any]) -> str:
             m = splits[split].get(kind)
             if not m:
                 continue
-            p = paper.get(split, {}).get(kind, {}).get("paired_acc")
+            p = paper.get(PAPER_ROW.get(split, split), {}).get(kind, {}).get("paired_acc")
             row = [
                 split,
                 kind.replace("_", " "),
@@ -90,7 +91,9 @@ def plot_split_bars(metrics: dict[str, Any], path: Path) -> Path:
     for b, per in metrics.get("baselines", {}).items():
         series[b.replace("_", " ")] = [per.get(s, {}).get("paired_acc", np.nan) for s in splits]
     paper = metrics.get("paper", {})
-    series["paper"] = [paper.get(s, {}).get("full_sequence", {}).get("paired_acc", np.nan) / 100 for s in splits]
+    series["paper"] = [
+        paper.get(PAPER_ROW.get(s, s), {}).get("full_sequence", {}).get("paired_acc", np.nan) / 100 for s in splits
+    ]
     x = np.arange(len(splits))
     w = 0.8 / len(series)
     fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(splits)), 4))

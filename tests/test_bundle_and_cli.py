@@ -197,3 +197,32 @@ def test_eval_bad_dataset_names_row_and_symbol(tiny_bundle, tmp_path, row, messa
     assert res.returncode == 2
     assert len(res.stderr.strip().splitlines()) == 1 and message in res.stderr, res.stderr
     assert not (tmp_path / "ev").exists()
+
+
+def test_eval_adds_the_trajectory_row_when_the_split_exists(tiny_bundle, small_data, tmp_path):
+    import shutil
+
+    data = tmp_path / "data"
+    shutil.copytree(small_data, data)
+    rows = (small_data / "compound.jsonl").read_text().splitlines()[:10]
+    (data / "trajectory_val.jsonl").write_text("\n".join(rows) + "\n")
+    out = tmp_path / "ev"
+    res = run_cli(
+        [
+            "-m",
+            "eval.cli",
+            f"out={out}",
+            f"bundle_dir={tiny_bundle}",
+            f"data_dir={data}",
+            "splits=[none]",
+            f"cache_dir={tmp_path / 'cache'}",
+            "progress=false",
+            "baselines=[rule]",
+        ],
+        cwd=tmp_path,
+        env={"BEAST_ARTIFACTS": str(tmp_path / "artifacts")},
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["splits"]["trajectory_val"]["full_sequence"]["n"] == 10
+    assert "| trajectory_val | full sequence |" in res.stdout and "| 76.1 |" in res.stdout

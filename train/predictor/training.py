@@ -184,6 +184,10 @@ def train_predictor(cfg: DictConfig) -> dict[str, Any]:
     processor = PredictorProcessor(model_cfg)
     data_dir = Path(cfg.data_dir)
     examples = load_examples(data_dir / "train.jsonl", int(tr.max_train_examples), seed)
+    # the trajectory split (beast-trajectory), when the data dir has one, trains beside the augmented data
+    trajectory = data_dir / "trajectory_train.jsonl"
+    if trajectory.is_file():
+        examples += load_examples(trajectory, int(tr.max_train_examples), seed)
     try:
         check_examples(examples, onto, model_cfg.max_steps, str(data_dir / "train.jsonl"))
     except ValueError as e:
