@@ -13,6 +13,7 @@ from hydra import compose, initialize_config_dir
 # lerobot pulls in torch/triton; importing that after Mesa's EGL has rendered crashes the
 # process (an LLVM clash), so it is imported before any test renders
 import lerobot.datasets.lerobot_dataset  # noqa: F401
+import torchvision.models.detection  # noqa: F401  (the same holds for torchvision)
 
 import augment.config  # noqa: F401  (registers the structured config)
 from sim.stage import CONF_DIR

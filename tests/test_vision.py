@@ -1,0 +1,251 @@
+"""Vision: rendered dataset, Mask R-CNN training and resume, Arena/COCO metrics, grounding, bad input.
+
+One tiny dataset (3 scenes, 64 px) per module; metric tests use hand-made masks with known answers.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import torchvision.models.detection  # noqa: E402, F401  (before mujoco renders: the other order segfaults here)
+
+from eval.vision_metrics import GroundTruth, arena_metrics, arena_resolve, coco_metrics  # noqa: E402
+from runtime.grounding import (  # noqa: E402
+    ColourTable,
+    Grounder,
+    OracleBackend,
+    choose_mask,
+    detect_colour,
+    parse_colour,
+    parse_referring,
+    resolve_spatial,
+)
+from train.vision.detection import Detection, VisionInputError  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    from train.vision.render_dataset import RenderSettings, render_dataset
+
+    out = tmp_path_factory.mktemp("vision") / "data"
+    summary = render_dataset(out, [0, 1, 2], RenderSettings(image_size=64, goto_views=3), progress=False)
+    return out, summary
+
+
+def test_split_is_by_scene_without_leaks(dataset):
+    from train.vision.render_dataset import load_index, split_scenes
+
+    root, summary = dataset
+    index = load_index(root)
+    scenes = [set(v) for v in index["splits"].values()]
+    assert sum(len(s) for s in scenes) == 3 and len(set().union(*scenes)) == 3
+    for e in index["frames"]:
+        assert e["scene"] in index["splits"][e["split"]]
+    assert all(summary["frames"][s] > 0 for s in ("train", "val", "test"))
+    big = split_scenes(list(range(50)), {"train": 0.8, "val": 0.1, "test": 0.1})
+    assert sorted(sum(big.values(), [])) == list(range(50)) and len(big["test"]) == 5
+
+
+def test_dataset_has_masks_classes_and_handles(dataset):
+    from train.vision.render_dataset import load_index, load_split
+
+    root, summary = dataset
+    index = load_index(root)
+    assert "handle" in index["classes"] and index["handles"]
+    assert sum(summary["instances_per_class"]["handle"].values()) > 0
+    assert {"start", "look_1", "goto"} <= set(summary["views"])
+    frames, classes = load_split(root, "train")
+    fr = frames[0]
+    assert fr.rgb.shape == (64, 64, 3) and fr.instance.shape == (64, 64) and fr.depth.shape == (64, 64)
+    for iid, cls in fr.classes.items():
+        assert cls in classes and fr.mask_of(iid).sum() >= 4
+
+
+def _train_cfg(root, tmp_path, **trainer):
+    from hydra import compose, initialize_config_dir
+
+    import train.vision.config  # noqa: F401
+    from sim.stage import CONF_DIR
+
+    overrides = [
+        f"data_dir={root}",
+        f"out_dir={tmp_path / 'model'}",
+        f"runtime_dir={tmp_path / 'runtime'}",
+        "model.image_size=64",
+        "progress=false",
+        "trainer.batch_size=2",
+        "trainer.checkpoint_every_steps=1",
+        "trainer.log_every_steps=1",
+        "trainer.num_threads=2",
+    ] + [f"trainer.{k}={v}" for k, v in trainer.items()]
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose("train_vision", overrides=overrides)
+
+
+def test_training_writes_a_checkpoint_and_resumes(dataset, tmp_path):
+    from train.vision.configuration_maskrcnn import ClassListMismatch
+    from train.vision.modeling_maskrcnn import VisionModel
+    from train.vision.training import package_vision, train_vision
+
+    root, _ = dataset
+    first = train_vision(_train_cfg(root, tmp_path, steps=2, debug_stop_after_steps=1))
+    assert first["steps"] == 1 and not first["finished"]
+    second = train_vision(_train_cfg(root, tmp_path, steps=2))
+    assert second["resumed_from_step"] == 1 and second["steps"] == 2 and second["finished"]
+    model_dir = tmp_path / "model"
+    assert (model_dir / "model.safetensors").is_file() and (model_dir / "config.json").is_file()
+    model = VisionModel.from_pretrained(model_dir)
+    dets = model.predict(np.zeros((64, 64, 3), np.uint8))
+    assert isinstance(dets, list) and len(dets) == 1
+    with pytest.raises(ClassListMismatch, match="classes"):
+        VisionModel.from_pretrained(model_dir, class_names=["mug", "cup"])
+    with pytest.raises(VisionInputError, match="shape"):
+        model.predict(np.zeros((64, 64), np.uint8))
+    rt = package_vision(model_dir, tmp_path / "runtime")
+    assert (rt / "manifest.json").is_file() and (rt / "model.safetensors").is_file()
+
+
+# -- metrics on hand-made masks ---------------------------------------------------------------------
+def _counter_apple():
+    """A 20x20 counter (instance 0) with a 2x2 apple (instance 1) on it."""
+    inst = np.zeros((20, 20), np.int32)
+    inst[9:11, 9:11] = 1
+    gt = GroundTruth(inst, ["counter", "apple"], {"counter": "counter", "apple": "apple"})
+    counter, apple = inst == 0, inst == 1
+    hit = np.zeros((20, 20), bool)
+    hit[8:13, 8:12] = True  # 20 px: the apple and 16 px of counter around it
+    return gt, counter, apple, hit
+
+
+def test_arena_policy_and_confusion_on_hand_made_masks():
+    gt, counter, apple, hit = _counter_apple()
+    assert arena_resolve(hit, gt)[0] == "apple"  # the artefact: IoU 4/20 with the apple, 16/396 with the counter
+    preds = [[Detection("counter", 0.9, counter), Detection("counter", 0.8, hit), Detection("apple", 0.9, apple)]]
+    m = arena_metrics(preds, [gt], ["counter", "apple"], score_threshold=0.5)
+    assert m["precision"] == {"counter": 0.5, "apple": 1.0}
+    assert m["recall"] == {"counter": 1.0, "apple": 1.0}
+    assert m["arena_mAP"] == pytest.approx(0.75) and m["arena_mAR"] == pytest.approx(1.0)
+    conf = m["confusion"]
+    assert conf["cols"] == ["counter", "apple", "none"]
+    assert conf["counts"] == [[1, 1, 0], [0, 1, 0]]
+    assert conf["normalised"][0] == [0.5, 0.5, 0.0]
+    assert m["artefact"]["count"] == 1
+    low = arena_metrics([[Detection("apple", 0.3, apple)]], [gt], ["counter", "apple"], score_threshold=0.5)
+    assert low["predictions"] == 0 and low["arena_mAP"] == 0.0  # below the operating point: not acted on
+
+
+def test_coco_ap_trivial_and_swapped():
+    gt, counter, apple, _ = _counter_apple()
+    perfect = coco_metrics(
+        [[Detection("counter", 0.9, counter), Detection("apple", 0.8, apple)]], [gt], ["counter", "apple"]
+    )
+    assert perfect["mAP"] == pytest.approx(1.0) and perfect["mAR"] == pytest.approx(1.0)
+    assert perfect["per_class_AP"] == {"counter": pytest.approx(1.0), "apple": pytest.approx(1.0)}
+    swapped = coco_metrics(
+        [[Detection("apple", 0.9, counter), Detection("counter", 0.8, apple)]], [gt], ["counter", "apple"]
+    )
+    assert swapped["mAP"] == 0.0 and swapped["mAR"] == 0.0
+    half = np.zeros_like(apple)
+    half[9:11, 9] = True  # IoU 0.5 with the apple: a hit at 0.50 only
+    partial = coco_metrics([[Detection("apple", 0.9, half)]], [gt], ["counter", "apple"])
+    assert partial["per_class_AP50"]["apple"] == pytest.approx(1.0)
+    assert partial["per_class_AP"]["apple"] == pytest.approx(0.1)
+    assert partial["per_class_AP"]["counter"] == 0.0  # ground truth, no prediction
+
+
+# -- grounding -----------------------------------------------------------------------------------------
+def test_colour_detection_on_rendered_objects_of_known_colour():
+    from sim.scene import SceneSpec
+    from sim.world import World
+
+    spec = SceneSpec.from_dict(
+        {
+            "fixtures": {"table": {"slot": 1, "colour": "brown"}},
+            "objects": [
+                {"id": "bowl", "on": "table", "colour": "blue"},
+                {"id": "plate", "on": "table", "colour": "green"},
+                {"id": "mug", "on": "table", "colour": "red"},
+                {"id": "tape", "on": "table", "colour": "yellow"},
+            ],
+        }
+    )
+    world = World(spec, camera_size=96)
+    world.execute([("goto", "table")])
+    obs = world.observe(size=96)
+    table = ColourTable.load()
+    checked = []
+    for oid, colour in {"bowl": "blue", "plate": "green", "mug": "red", "tape": "yellow", "table": "brown"}.items():
+        if oid in obs.visible and obs.mask_of(oid).sum() >= 15:
+            assert detect_colour(obs.rgb, obs.mask_of(oid), table) == colour, oid
+            checked.append((oid, colour))
+    assert len(checked) >= 3
+    oid, colour = checked[0]
+    dets = OracleBackend().detect(obs)
+    pick = Grounder(OracleBackend()).ground(obs, oid, f"pick up the {colour} {oid}", detections=dets)
+    assert pick.found and pick.detection.instance == oid and pick.colour == colour
+    other = "pink"
+    none = Grounder(OracleBackend()).ground(obs, oid, f"pick up the {other} {oid}", detections=dets)
+    assert not none.found and f"{other} {oid}" in none.reason
+
+
+def _synthetic_scene():
+    """Three mugs (left near, middle far, right mid) and a plate under the right one; depth per mask."""
+    h = w = 40
+    depth = np.full((h, w), 3.0, np.float32)
+    masks = {}
+    for name, (r0, c0, d) in {"a": (20, 2, 1.0), "b": (10, 17, 2.5), "c": (18, 30, 1.8)}.items():
+        m = np.zeros((h, w), bool)
+        m[r0 : r0 + 6, c0 : c0 + 6] = True
+        masks[name], depth[m] = m, d
+    plate = np.zeros((h, w), bool)
+    plate[23:27, 27:39] = True
+    dets = [Detection("mug", 0.9, masks[k], k) for k in "abc"] + [Detection("plate", 0.9, plate, "plate")]
+    return dets, depth
+
+
+def test_referring_expressions_on_a_synthetic_scene():
+    dets, depth = _synthetic_scene()
+    mugs = [d for d in dets if d.label == "mug"]
+
+    def pick(text):
+        return resolve_spatial(mugs, parse_referring(text), dets, depth).instance
+
+    assert pick("the mug furthest from you") == "b"
+    assert pick("the closest mug") == "a"
+    assert pick("the left cup") == "a"
+    assert pick("grab the mug on the right") == "c"
+    assert parse_referring("the one on the plate").anchor == "plate"
+    assert pick("the one on the plate") == "c"
+    assert parse_referring("put it in the trash can") == parse_referring("the mug in the trash_can")
+    assert parse_colour("Pick up the GREY mug", ColourTable.load().names) == "gray"
+    assert choose_mask(dets, "mug", 0.5).area == 36  # all equal: the first largest
+    assert choose_mask(dets, "mug", 0.95) is None  # below the confidence threshold
+
+
+def test_bad_input_gives_clear_errors_or_empty_results():
+    gt, counter, _, _ = _counter_apple()
+    with pytest.raises(VisionInputError, match="does not match"):
+        arena_resolve(np.ones((5, 5), bool), gt)
+    with pytest.raises(VisionInputError, match="shape"):
+        arena_metrics([[Detection("counter", 0.9, np.ones((3, 3), bool))]], [gt], ["counter"])
+
+    class Obs:
+        rgb = np.zeros((0, 0, 3), np.uint8)
+        instance = np.zeros((0, 0), np.int32)
+        instance_ids: list[str] = []
+
+    with pytest.raises(VisionInputError, match="RGB image"):
+        Grounder(OracleBackend()).ground(Obs(), "mug")
+    Obs.rgb, Obs.instance = np.zeros((8, 8, 3), np.uint8), np.full((8, 8), -1, np.int32)
+    assert OracleBackend().detect(Obs()) == []
+    res = Grounder(OracleBackend()).ground(Obs(), "mug", "the mug furthest from you")
+    assert not res.found and "no confident mug" in res.reason
+    assert detect_colour(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8), bool)) is None
+    empty = arena_metrics([[]], [GroundTruth(np.full((4, 4), -1), [], {})], ["mug"])
+    assert empty["arena_mAP"] == 0.0 and empty["predictions"] == 0
+    assert coco_metrics([[]], [GroundTruth(np.full((4, 4), -1), [], {})], ["mug"])["mAP"] == 0.0

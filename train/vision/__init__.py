@@ -1,0 +1,1 @@
+"""The vision model: Mask R-CNN trained from scratch on frames rendered in our kitchens."""
