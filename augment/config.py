@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from sim.stage import Paths
+
 
 @dataclass
 class CategoryMix:
@@ -66,16 +68,6 @@ class AugmentData:
     max_attempts_per_example: int = 40
     asr: AsrConfig = field(default_factory=AsrConfig)
     heldout: HeldoutConfig = field(default_factory=HeldoutConfig)
-
-
-@dataclass
-class Paths:
-    root: str = MISSING
-    conf: str = MISSING
-    artifacts: str = MISSING
-    data: str = MISSING
-    reports: str = MISSING
-    runtime: str = MISSING
 
 
 @dataclass

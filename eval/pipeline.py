@@ -17,8 +17,7 @@ from dataclasses import dataclass, field
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
 
-from augment.config import Paths
-from sim.stage import StageError, run_stage
+from sim.stage import Paths, StageError, run_stage
 
 STAGE_MODULES = {"augment": "augment.cli", "train": "train.cli", "eval": "eval.cli"}
 

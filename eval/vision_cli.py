@@ -19,8 +19,7 @@ import numpy as np
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
 
-from augment.config import Paths
-from sim.stage import StageError, run_stage
+from sim.stage import Paths, StageError, run_stage
 
 PROG = "beast-eval-vision"
 PAPER = {"arena_mAP": 67.29, "arena_mAR": 36.05}  # Table 3, Arena MaskRCNN

@@ -7,15 +7,7 @@ from dataclasses import dataclass, field
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-
-@dataclass
-class ExportPaths:
-    root: str = MISSING
-    conf: str = MISSING
-    artifacts: str = MISSING
-    data: str = MISSING
-    reports: str = MISSING
-    runtime: str = MISSING
+from sim.stage import Paths
 
 
 @dataclass
@@ -42,7 +34,7 @@ class ExportConfig:
     fps: int = 5  # nominal: one frame per symbolic step
     base_step_seconds: float = 1.0  # nominal duration of a step, for the base velocity written in `action`
     progress: bool = True
-    paths: ExportPaths = field(default_factory=ExportPaths)
+    paths: Paths = field(default_factory=Paths)
 
 
 ConfigStore.instance().store(name="export_schema", node=ExportConfig)

@@ -13,9 +13,10 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig, OmegaConf
 
 CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
 # ${beast_conf_dir:} in a config: the shipped conf/ directory, wherever a command runs from
@@ -39,6 +40,18 @@ _INFO_FLAGS = {
     "-p",
     "--package",
 }
+
+
+@dataclass
+class Paths:
+    """conf/paths/default.yaml: every output location (structured config of the ``paths`` group)."""
+
+    root: str = MISSING
+    conf: str = MISSING
+    artifacts: str = MISSING
+    data: str = MISSING
+    reports: str = MISSING
+    runtime: str = MISSING
 
 
 class StageError(Exception):

@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-from augment.config import AugmentData, Paths
+from augment.config import AugmentData
+from sim.stage import Paths
 from train.predictor.configuration_predictor import PredictorConfig
 
 
