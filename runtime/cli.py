@@ -4,6 +4,7 @@
     beast parse --file instructions.jsonl         lines with "instruction" (or "utterance")
     beast screen "pick up the ball"               ASR-corrected text and a verdict
     beast screen --file utterances.jsonl
+    beast explore --seed 3 --out /tmp/explore        RoboEXP: the ACSG (JSON, PNG), frames, metrics
 
 Bad input (a missing file, a malformed line, no bundle) is one line on stderr and exit 2.
 """
@@ -111,6 +112,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--file", help='JSONL file with an "utterance" per line')
     s.add_argument("--no-embeddings", action="store_true", help="word lists only (no encoder)")
     s.set_defaults(func=screen_command)
+    sub.add_parser(
+        "explore", help="RoboEXP: explore a scene and build its action-conditioned scene graph", add_help=False
+    )
     return ap
 
 
@@ -118,6 +122,11 @@ def main(argv: list[str] | None = None) -> None:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
     os.environ.setdefault("TOKENIZERS_PARALLELISM", "false")
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["explore"]:  # RoboEXP exploration has its own options (beast explore --help)
+        from runtime.explore.cli import explore_main
+
+        sys.exit(explore_main(argv[1:]))
     args = build_parser().parse_args(argv)
     try:
         if getattr(args, "beam_size", 1) < 1:

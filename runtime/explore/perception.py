@@ -1,0 +1,267 @@
+"""Perception: RGB-D views -> instance masks (a vision backend) -> per-instance world-frame point clouds.
+
+Views come from the robot's head camera (``World.observe``) and from a virtual wrist camera that
+the explorer places within reach of the base (the paper's "move wrist camera to [position]"
+primitive; ``sim`` has no posable wrist camera yet, so it is rendered here with a free MuJoCo
+camera over the world's model). Masks come from a :class:`VisionBackend`; ``oracle`` reads the
+ground-truth geom segmentation and maps it to scene instances, splitting door and drawer handles
+out as parts (``cabinet_handle``), which the world's instance table does not do.
+"""
+
+from __future__ import annotations
+
+import atexit
+import math
+import os
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from sim.camera import backproject, point_cloud  # noqa: E402
+from sim.objects import instance_symbol  # noqa: E402
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sim.world import World
+
+HANDLE_GEOMS = ("door_handle", "pull_handle")
+ROBOT_PREFIXES = ("robot0_", "gripper0_", "mobilebase0_")
+
+
+@dataclass
+class View:
+    """One RGB-D view with its camera; ``gt_instance`` indexes ``gt_ids`` (-1 none), for the oracle only."""
+
+    name: str
+    rgb: np.ndarray
+    depth: np.ndarray
+    K: np.ndarray
+    T_world_cam: np.ndarray
+    gt_instance: np.ndarray
+    gt_ids: list[str]
+
+
+@dataclass
+class Detection:
+    """An instance mask: ontology label (``cup``, ``handle``, ``button``), score, optional track hint."""
+
+    label: str
+    mask: np.ndarray
+    score: float = 1.0
+    hint: str | None = None  # a stable instance id when the backend knows one (oracle)
+
+
+@dataclass
+class InstanceCloud:
+    """A detection lifted to 3D: world-frame points (downsampled by open3d)."""
+
+    label: str
+    points: np.ndarray  # (N, 3)
+    hint: str | None
+    view: str
+    colour: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+class VisionBackend(Protocol):
+    name: str
+
+    def detect(self, view: View) -> list[Detection]: ...
+
+
+def part_label(instance: str) -> str:
+    """The ontology-ish label of an instance id: ``cabinet_handle`` -> ``handle``, ``cup_2`` -> ``cup``."""
+    if instance.endswith("_handle"):
+        return "handle"
+    if instance.endswith("_start"):
+        return "button"
+    return instance_symbol(instance)
+
+
+_RENDERERS: dict[tuple[int, int], mujoco.Renderer] = {}
+
+
+def _renderer(model: mujoco.MjModel, size: int) -> mujoco.Renderer:
+    """One renderer (GL context) per model and size, reused across explorers."""
+    key = (id(model), size)
+    if key not in _RENDERERS:
+        first = not _RENDERERS
+        _RENDERERS[key] = mujoco.Renderer(model, height=size, width=size)
+        if first:  # registered after mujoco.egl's own exit hook, so it runs before EGL is torn down
+            atexit.register(_close_renderers)
+    return _RENDERERS[key]
+
+
+def _close_renderers() -> None:
+    # The process is ending: drop GL contexts instead of letting garbage collection free them after
+    # mujoco.egl has terminated the display (which prints EGL_NOT_INITIALIZED tracebacks). That
+    # includes the world's own renderers once a second context exists.
+    import gc
+
+    for r in [o for o in gc.get_objects() if type(o) is mujoco.Renderer]:  # type(): no proxy attribute lookups
+        r._gl_context = None
+        r._mjr_context = None
+    _RENDERERS.clear()
+
+
+class OracleVision:
+    """Ground-truth masks from the world's segmentation (every instance with enough pixels)."""
+
+    name = "oracle"
+
+    def __init__(self, min_pixels: int = 8):
+        self.min_pixels = min_pixels
+
+    def detect(self, view: View) -> list[Detection]:
+        out = []
+        counts = np.bincount(view.gt_instance[view.gt_instance >= 0].ravel(), minlength=len(view.gt_ids))
+        for idx in np.nonzero(counts >= self.min_pixels)[0]:
+            inst = view.gt_ids[idx]
+            out.append(Detection(part_label(inst), view.gt_instance == idx, 1.0, inst))
+        return out
+
+
+def make_backend(name: str, cfg: dict[str, Any]) -> VisionBackend:
+    if name == "oracle":
+        return OracleVision(int(cfg["vision"]["min_pixels"]))
+    raise ValueError(f"unknown vision backend {name!r}; available: oracle (a learned backend comes later)")
+
+
+class Perception:
+    """Renders views of a world and turns them into instance clouds through a vision backend."""
+
+    def __init__(self, world: World, cfg: dict[str, Any], backend: VisionBackend | None = None):
+        self.world = world
+        self.cfg = cfg
+        self.backend = backend or make_backend(cfg["vision"]["backend"], cfg)
+        self.size = int(cfg["camera"]["size"])
+        self.voxel = float(cfg["memory"]["voxel_size"])
+        self._bind()
+
+    def _bind(self) -> None:
+        w = self.world
+        m = w.m
+        self._model = m
+        # the wrist camera does not see the robot itself (its arm would fill every scan view)
+        robot_bodies = [b for b in range(m.nbody) if m.body(b).name.startswith(ROBOT_PREFIXES)]
+        self._robot_geoms = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in set(robot_bodies)], int)
+        m.vis.global_.offwidth = max(m.vis.global_.offwidth, self.size)
+        m.vis.global_.offheight = max(m.vis.global_.offheight, self.size)
+        self.option = mujoco.MjvOption()
+        self.option.geomgroup[0] = 0
+        self.option.sitegroup[:] = 0
+        # instance table: the world's, plus one handle part per fixture that has one
+        self.ids = list(w.instance_ids)
+        self.geom_instance = w.geom_instance.copy()
+        for name, fx in w.env.fixtures.items():
+            gids = [
+                g
+                for g in range(m.ngeom)
+                if m.geom(g).name.startswith(fx.naming_prefix + HANDLE_GEOMS[0])
+                or m.geom(g).name.startswith(fx.naming_prefix + HANDLE_GEOMS[1])
+            ]
+            if gids:
+                self.geom_instance[gids] = len(self.ids)
+                self.ids.append(f"{name}_handle")
+
+    def ensure_bound(self) -> None:
+        """Re-bind after the world rebuilt its env (a bigger object pool compiles another model)."""
+        if self.world.m is not self._model:
+            self._bind()
+
+    # -- views -------------------------------------------------------------------------------
+    def render_at(self, eye: np.ndarray, target: np.ndarray, name: str) -> View:
+        """A wrist-camera view from ``eye`` looking at ``target`` (world frame)."""
+        self.ensure_bound()
+        w = self.world
+        d = np.asarray(target, float) - np.asarray(eye, float)
+        dist = float(np.linalg.norm(d))
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.lookat[:] = target
+        cam.distance = dist
+        cam.azimuth = math.degrees(math.atan2(d[1], d[0]))
+        cam.elevation = math.degrees(math.asin(d[2] / max(dist, 1e-9)))
+        fovy = float(self.cfg["camera"]["fovy"])
+        self._model.vis.global_.fovy = fovy
+        r = _renderer(self._model, self.size)
+        saved = self._model.geom_rgba[self._robot_geoms, 3].copy()
+        self._model.geom_rgba[self._robot_geoms, 3] = 0.0
+        try:
+            r.update_scene(w.d, camera=cam, scene_option=self.option)
+        finally:
+            self._model.geom_rgba[self._robot_geoms, 3] = saved
+        rgb = r.render().copy()
+        r.enable_depth_rendering()
+        depth = r.render().astype(np.float32)
+        r.disable_depth_rendering()
+        r.enable_segmentation_rendering()
+        seg = r.render()
+        r.disable_segmentation_rendering()
+        is_geom = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
+        gids = np.where(is_geom, seg[..., 0], -1).astype(np.int32)
+        inst = np.where(gids >= 0, self.geom_instance[np.maximum(gids, 0)], -1)
+        # the GL camera of the scene gives the exact pose used (OpenCV convention: x right, y down, z fwd)
+        gl = r.scene.camera[0]
+        fwd, up = np.array(gl.forward), np.array(gl.up)
+        right = np.cross(fwd, up)
+        T = np.eye(4)
+        T[:3, :3] = np.stack([right, -up, fwd], axis=1)
+        T[:3, 3] = (np.array(r.scene.camera[0].pos) + np.array(r.scene.camera[1].pos)) / 2
+        f = 0.5 * self.size / math.tan(math.radians(fovy) / 2)
+        K = np.array([[f, 0.0, (self.size - 1) / 2], [0.0, f, (self.size - 1) / 2], [0.0, 0.0, 1.0]])
+        return View(name, rgb, depth, K, T, inst, self.ids)
+
+    def scan_view(self, name: str) -> View:
+        """The standard view ahead of the robot's base (no privileged knowledge of what is there)."""
+        c = self.cfg["camera"]
+        x, y, yaw = self.world.base_pose()
+        ahead = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        base = np.array([x, y, 0.0])
+        eye = base + ahead * c["scan_forward"] + np.array([0, 0, c["scan_height"]])
+        target = base + ahead * c["scan_look_ahead"] + np.array([0, 0, c["scan_look_height"]])
+        return self.render_at(eye, target, name)
+
+    def front_view(self, name: str) -> View:
+        """A lower view ahead of the base: under shelf boards and into open fronts."""
+        c = self.cfg["camera"]
+        x, y, yaw = self.world.base_pose()
+        ahead = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        base = np.array([x, y, 0.0])
+        eye = base + ahead * c["front_forward"] + np.array([0, 0, c["front_height"]])
+        target = base + ahead * c["front_look_ahead"] + np.array([0, 0, c["front_look_height"]])
+        return self.render_at(eye, target, name)
+
+    def clamp_to_reach(self, eye: np.ndarray) -> np.ndarray:
+        x, y, _ = self.world.base_pose()
+        off = np.asarray(eye[:2]) - (x, y)
+        r = float(np.linalg.norm(off))
+        reach = float(self.cfg["camera"]["max_reach"])
+        if r > reach:
+            eye = np.array([x + off[0] * reach / r, y + off[1] * reach / r, eye[2]])
+        return np.asarray(eye, float)
+
+    # -- lifting -----------------------------------------------------------------------------
+    def lift(self, view: View) -> list[InstanceCloud]:
+        """Instance masks of one view -> world-frame point clouds, voxel-downsampled with open3d."""
+        out = []
+        for det in self.backend.detect(view):
+            pts = backproject(view.depth, view.K, view.T_world_cam, det.mask)
+            if len(pts) == 0:
+                continue
+            pc = point_cloud(pts, view.rgb[det.mask & (view.depth > 0) & (view.depth < 50)])
+            pc = pc.voxel_down_sample(self.voxel / 2)
+            colours = np.asarray(pc.colors)
+            out.append(
+                InstanceCloud(
+                    det.label,
+                    np.asarray(pc.points),
+                    det.hint,
+                    view.name,
+                    colours.mean(axis=0) if len(colours) else np.zeros(3),
+                )
+            )
+        return out

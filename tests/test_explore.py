@@ -1,0 +1,300 @@
+"""RoboEXP exploration (runtime/explore) with the oracle vision backend in the fast-fidelity world.
+
+One World (one compiled env) for the module; every test resets it to the scene it needs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import pytest  # noqa: E402
+
+from runtime.explore import world_rules as wr  # noqa: E402
+from runtime.explore.acsg import ActionConditionedSceneGraph  # noqa: E402
+from runtime.explore.explorer import ExplorationError, Explorer, load_explore_config  # noqa: E402
+from runtime.explore.metrics import build_scene, graph_edit_distance, ground_truth_acsg, state_snapshot  # noqa: E402
+from sim import state as st  # noqa: E402
+from sim.ontology import default_ontology  # noqa: E402
+from sim.scene import SceneSpec  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def world():
+    from sim.world import World
+
+    return World(0)
+
+
+def explore(world, scene, **rules):
+    """Reset to ``scene``, explore it; returns the explorer, the ground truth and the initial state."""
+    rw = wr.RuledWorld(world, **rules)
+    rw.reset(scene)
+    ex = Explorer(rw)
+    closed = {f for f in rw.env.fixtures if st.is_open(world, f) is False}
+    gt = ground_truth_acsg(rw, ex.perception.ids, closed)
+    before = state_snapshot(rw)
+    ex.explore()
+    return ex, gt, before
+
+
+def spec(objects):
+    return SceneSpec.from_dict({"objects": objects, "seed": 1})
+
+
+def diff(ex, gt):
+    na, ea = ex.graph.structure()
+    nb, eb = gt.structure()
+    return {"extra": sorted(map(str, (na - nb) | (ea - eb))), "missing": sorted(map(str, (nb - na) | (eb - ea)))}
+
+
+def test_cup_under_cup_is_explored_depth_first(world):
+    ex, gt, before = explore(
+        world,
+        spec(
+            [
+                {"id": "cup_2", "on": "table"},
+                {"id": "cup", "under": "cup_2"},
+                {"id": "apple", "under": "cup"},
+            ]
+        ),
+    )
+    g = ex.graph
+    assert ("pick:cup_2", "cup", "reveals") in g.edges and ("pick:cup", "apple", "reveals") in g.edges
+    assert ("cup", "cup_2", "under") in g.edges and ("apple", "cup", "under") in g.edges
+    picks = [t for a, t, s in ex.actions.log if a == "pickup"]
+    assert picks == ["cup_2", "cup", "cup", "cup_2"]  # lift outer, lift inner, put inner back, put outer back
+    assert graph_edit_distance(g, gt) == 0, diff(ex, gt)
+    assert state_snapshot(ex.world) == before
+
+
+def test_object_in_a_drawer_is_found_and_the_drawer_closed(world):
+    ex, gt, before = explore(
+        world, spec([{"id": "lemon", "on": "drawer", "xy": [0.45, 0.0]}, {"id": "mug", "on": "table"}])
+    )
+    assert ("open:drawer", "lemon", "reveals") in ex.graph.edges
+    assert ("lemon", "drawer", "inside") in ex.graph.edges
+    assert "lemon" in ex.report.found
+    assert graph_edit_distance(ex.graph, gt) == 0, diff(ex, gt)
+    assert state_snapshot(ex.world) == before and st.is_open(world, "drawer") is False
+
+
+def test_obstruction_is_moved_first_then_restored(world):
+    scene, _ = build_scene("obstruction", 7000, world)
+    blocker = next(o.id for o in scene.objects if o.xy == [-0.6, -0.25])
+    hidden = next(o.id for o in scene.objects if o.on == "microwave")
+    ex, gt, before = explore(world, scene)
+    g = ex.graph
+    assert (f"pick:{blocker}", "open:microwave", "precondition") in g.edges
+    assert (blocker, f"pick:{blocker}", "affords") in g.edges
+    assert ("open:microwave", hidden, "reveals") in g.edges
+    log = [(a, t) for a, t, s in ex.actions.log if a != "goto"]
+    i_pick, i_open = log.index(("pickup", blocker)), log.index(("open", "microwave"))
+    i_close = log.index(("close", "microwave"))
+    i_back = len(log) - 1 - log[::-1].index(("pickup", blocker))
+    assert i_pick < i_open < i_close < i_back  # moved away first, put back after the door closed
+    assert not ex.report.failures
+    assert graph_edit_distance(g, gt) == 0, diff(ex, gt)
+    assert state_snapshot(ex.world) == before
+
+
+def test_state_restoration_is_complete_in_a_mixed_scene(world):
+    ex, gt, before = explore(
+        world,
+        spec(
+            [
+                {"id": "tape", "on": "cabinet"},
+                {"id": "milk", "on": "fridge"},
+                {"id": "spoon", "on": "drawer", "xy": [0.45, 0.3]},
+                {"id": "cup", "on": "counter"},
+                {"id": "apple", "under": "cup"},
+                {"id": "bowl", "on": "shelf"},
+            ]
+        ),
+    )
+    after = state_snapshot(ex.world)
+    assert after == before
+    assert all(st.is_open(world, f) is False for f in default_ontology().group("openable"))
+    assert sorted(ex.report.found) == ["apple", "lever", "milk", "spoon", "tape"]
+    assert ex.report.interactions == 2 * 6 + 4  # open+close six openables, lift and put back one cup
+    assert graph_edit_distance(ex.graph, gt) == 0, diff(ex, gt)
+
+
+def test_intervention_updates_the_graph_without_rebuilding(world):
+    ex, _, _ = explore(
+        world, spec([{"id": "tape", "on": "cabinet"}, {"id": "mug", "on": "table"}, {"id": "bowl", "on": "counter"}])
+    )
+    graph, mug_node, before = ex.graph, ex.graph.objects["mug"], ex.report.interactions
+    touched = wr.add_object(ex.world, "spoon", "cabinet")
+    wr.remove_object(ex.world, "bowl")
+    ex.update(touched)
+    assert ex.graph is graph and ex.graph.objects["mug"] is mug_node  # updated in place
+    assert ("open:cabinet", "spoon", "reveals") in ex.graph.edges and "bowl" not in ex.graph.objects
+    assert ex.report.interactions - before == 2  # only the touched cabinet was re-opened and closed
+    gt = ground_truth_acsg(
+        ex.world, ex.perception.ids, {f for f in ex.world.env.fixtures if st.is_open(world, f) is False}
+    )
+    assert graph_edit_distance(ex.graph, gt) == 0, diff(ex, gt)
+
+
+def test_acsg_json_round_trip_and_png(world, tmp_path):
+    ex, _, _ = explore(world, spec([{"id": "cup", "on": "table"}, {"id": "lemon", "under": "cup"}]))
+    text = json.dumps(ex.graph.to_dict())
+    back = ActionConditionedSceneGraph.from_dict(json.loads(text))
+    assert back == ex.graph and back.to_dict() == ex.graph.to_dict()
+    path = ex.graph.save(tmp_path / "acsg.json")
+    assert ActionConditionedSceneGraph.load(path) == ex.graph
+    png = ex.graph.render_png(tmp_path / "acsg.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_retrieval_plan_validates_and_executes(world):
+    scene, _ = build_scene("obstruction", 7001, world)
+    hidden = next(o.id for o in scene.objects if o.on == "microwave")
+    ex, _, _ = explore(world, scene)
+    plan = ex.retrieval_plan(hidden)
+    assert default_ontology().validate_sequence(plan) is None, plan
+    assert plan[:2] == [("goto", plan[1][1]), ("pickup", plan[1][1])] and ("open", "microwave") in plan
+    assert plan[-1] == ("pickup", hidden)
+    results = ex.world.execute(plan)
+    assert [r.status for r in results] == ["ActionSuccessful"] * len(plan), [
+        (r.action, r.target, r.message) for r in results
+    ]
+    assert world.held == hidden
+
+
+def test_nothing_hidden_ends_cleanly(world):
+    ex, gt, before = explore(world, spec([{"id": "mug", "on": "table"}, {"id": "bread", "on": "counter"}]))
+    found = [f for f in ex.report.found if f != "lever"]
+    assert found == [] and not ex.report.failures
+    assert graph_edit_distance(ex.graph, gt) == 0, diff(ex, gt)
+    assert state_snapshot(ex.world) == before
+
+
+def test_a_target_that_does_not_exist(world):
+    ex, _, _ = explore(world, spec([{"id": "mug", "on": "table"}]))
+    assert ex.exists("mug") and not ex.exists("spoon")
+    with pytest.raises(ExplorationError, match="no spoon"):
+        ex.retrieval_plan("spoon")
+
+
+def test_stuck_door_ends_with_an_accurate_graph_and_says_so(world):
+    ex, gt, before = explore(
+        world, spec([{"id": "tape", "on": "cabinet"}, {"id": "lemon", "on": "fridge"}]), stuck={"cabinet"}
+    )
+    assert any("open the cabinet" in f and "stuck" in f for f in ex.report.failures), ex.report.failures
+    assert ex.graph.actions["open:cabinet"].status == "failed"
+    assert "tape" not in ex.graph.objects and "lemon" in ex.graph.objects
+    na, ea = ex.graph.structure()
+    nb, eb = gt.structure()
+    assert na <= nb and ea <= eb  # nothing wrong in the graph, only what is behind the stuck door is missing
+    assert (nb - na) == {("object", "tape", "tape")}
+    assert state_snapshot(ex.world) == before
+
+
+def test_object_that_slips_from_the_gripper(world):
+    ex, gt, before = explore(
+        world, spec([{"id": "cup", "on": "table"}, {"id": "tape", "under": "cup"}]), slippery={"cup"}
+    )
+    assert any("move the cup" in f and "slipped" in f for f in ex.report.failures), ex.report.failures
+    assert ex.graph.actions["pick:cup"].status == "failed" and "tape" not in ex.graph.objects
+    na, ea = ex.graph.structure()
+    nb, eb = gt.structure()
+    assert na <= nb and ea <= eb and (nb - na) == {("object", "tape", "tape")}
+    assert state_snapshot(ex.world) == before
+
+
+def test_llm_decision_is_off_unless_configured_and_caches(tmp_path, monkeypatch):
+    from runtime.explore import decision
+
+    cfg = load_explore_config()
+    assert cfg["decision"]["llm"]["url"] is None
+    assert decision.make_decision(cfg).name == "commonsense"
+    with pytest.raises(ValueError, match="url"):
+        decision.make_decision(cfg, "llm")
+    calls = []
+
+    class Reply:
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *a):
+            return False
+
+        def read(self):
+            return json.dumps({"choices": [{"message": {"content": "[Analysis]: no bottom; \n\n [Final Answer]: 2"}}]})
+
+    def fake_urlopen(req, timeout):
+        calls.append(json.loads(req.data))
+        return Reply()
+
+    monkeypatch.setattr(decision.urllib.request, "urlopen", fake_urlopen)
+    cfg = load_explore_config(
+        overrides={"decision": {"backend": "llm", "llm": {"url": "http://llm.invalid/v1", "cache_dir": str(tmp_path)}}}
+    )
+    llm = decision.make_decision(cfg)
+    g = ActionConditionedSceneGraph()
+    g.add_object("cup", "cup", "movable")
+
+    class Mem:  # the proposer only needs centroids for the surrounding objects
+        nodes = {"cup": None}
+
+        @staticmethod
+        def centroid(_n):
+            import numpy as np
+
+            return np.zeros(3)
+
+    assert llm.propose("cup", g, Mem()).skill == "pick"
+    assert llm.propose("cup", g, Mem()).skill == "pick"
+    assert len(calls) == 1  # the second answer came from the disk cache
+    assert calls[0]["messages"][0]["content"].startswith("You are an assistant tasked with aiding")
+
+
+def test_cli_writes_outputs_and_rejects_bad_input(world, tmp_path, capsys):
+    from runtime.explore.cli import explore_main
+
+    scene = tmp_path / "scene.yaml"
+    SceneSpec.from_dict({"objects": [{"id": "cup", "on": "table"}, {"id": "tape", "under": "cup"}]}).save(scene)
+    assert explore_main(["--scene", str(scene), "--out", str(tmp_path / "out"), "--quiet"], world=world) == 0
+    out = tmp_path / "out"
+    for name in ("acsg.json", "acsg.png", "metrics.json", "ground_truth.json"):
+        assert (out / name).is_file(), name
+    assert any((out / "frames").iterdir())
+    metrics = json.loads((out / "metrics.json").read_text())
+    gt = json.loads((out / "ground_truth.json").read_text())
+    acsg = json.loads((out / "acsg.json").read_text())
+    assert metrics["success"] and metrics["state_recovery"] == 1.0, (acsg, gt)
+    capsys.readouterr()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("objects: [{id: dragon, on: table}]\n")
+    for argv in (
+        ["--scene", str(bad), "--out", str(tmp_path / "x")],
+        ["--seed", "1", "--scene", str(scene), "--out", "x"],
+        ["--scene", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "x")],
+        ["--seed", "2"],
+    ):
+        with pytest.raises(SystemExit) as e:
+            code = explore_main(argv, world=world)
+            raise SystemExit(code)
+        assert e.value.code == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("beast explore: error:"), err
+
+
+def test_beast_explore_command(tmp_path):
+    """`beast explore` as a user runs it: the ACSG as JSON and PNG plus metrics; bad input is one line."""
+    from conftest import run_cli
+
+    out = tmp_path / "ex"
+    res = run_cli(["-m", "runtime.cli", "explore", "--seed", "3", "--out", str(out), "--no-frames", "--quiet"],
+                  cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert (out / "acsg.json").is_file() and (out / "acsg.png").stat().st_size > 1000
+    assert "\"ged\"" in (out / "metrics.json").read_text()
+    bad = run_cli(["-m", "runtime.cli", "explore", "--scene", str(tmp_path / "nope.yaml"), "--out", str(out)],
+                  cwd=tmp_path)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
