@@ -131,10 +131,12 @@ def evaluate_predictor(cfg: DictConfig) -> dict[str, Any]:
         sources = {s: read_examples(data / f"{s}.jsonl", onto, int(cfg.max_examples), int(cfg.seed)) for s in splits}
 
     results: dict[str, Any] = {}
+    encoded: dict[str, Any] = {}  # cached encoder states per source, reused by the nearest-neighbour baseline
     for name, examples in sources.items():
         texts = [e.instruction for e in examples]
         tag = name if name != "external" else "external-" + hashlib.sha256(str(cfg.external).encode()).hexdigest()[:8]
         feats = cache.load_or_encode(texts, tag) if cache else None
+        encoded[name] = feats
         results[name] = score_source(bundle, examples, feats, cfg)
         if name == "external":
             by_cat = defaultdict(list)
@@ -154,7 +156,7 @@ def evaluate_predictor(cfg: DictConfig) -> dict[str, Any]:
             "full_sequence": _combine([p["full_sequence"] for p in parts], "n"),
         }
 
-    baselines = _baselines(cfg, bundle, sources, cache)
+    baselines = _baselines(cfg, bundle, sources, cache, encoded)
     paper = yaml.safe_load(Path(cfg.paper_table).read_text()) if cfg.paper_table else {}
     metrics = {
         "bundle": str(cfg.bundle_dir),
@@ -178,7 +180,7 @@ def evaluate_predictor(cfg: DictConfig) -> dict[str, Any]:
     return metrics
 
 
-def _baselines(cfg: DictConfig, bundle, sources: dict[str, list], cache) -> dict[str, Any]:
+def _baselines(cfg: DictConfig, bundle, sources: dict[str, list], cache, encoded: dict[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     gold = {name: [list(e.actions) for e in ex] for name, ex in sources.items()}
     if "rule" in cfg.baselines:
@@ -196,8 +198,11 @@ def _baselines(cfg: DictConfig, bundle, sources: dict[str, list], cache) -> dict
         train = read_examples(train_path, bundle.ontology, int(cfg.nn_train_examples), int(cfg.seed))
         texts = [e.instruction for e in train]
         if cache is not None:
-            all_texts = texts + [e.instruction for ex in sources.values() for e in ex]
-            embed = mean_pooled(cache.load_or_encode(all_texts, "nn-bank"))
+            # the train shard is the one beast-train wrote: no second encoding of 30,000 texts
+            bank = cache.load_or_encode(texts, "train")
+            for feats in encoded.values():
+                bank = bank.merge(feats)
+            embed = mean_pooled(bank)
             nn = NearestNeighbourParser(embed, texts, [e.actions for e in train])
         else:
             nn = NearestNeighbourParser.from_encoder(
