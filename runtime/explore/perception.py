@@ -217,22 +217,20 @@ class Perception:
 
     def scan_view(self, name: str) -> View:
         """The standard view ahead of the robot's base (no privileged knowledge of what is there)."""
-        c = self.cfg["camera"]
-        x, y, yaw = self.world.base_pose()
-        ahead = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-        base = np.array([x, y, 0.0])
-        eye = base + ahead * c["scan_forward"] + np.array([0, 0, c["scan_height"]])
-        target = base + ahead * c["scan_look_ahead"] + np.array([0, 0, c["scan_look_height"]])
-        return self.render_at(eye, target, name)
+        return self._view_ahead(name, "scan")
 
     def front_view(self, name: str) -> View:
         """A lower view ahead of the base: under shelf boards and into open fronts."""
+        return self._view_ahead(name, "front")
+
+    def _view_ahead(self, name: str, kind: str) -> View:
+        """A view along the base's heading, placed by ``camera.<kind>_*`` in conf/explore."""
         c = self.cfg["camera"]
         x, y, yaw = self.world.base_pose()
         ahead = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         base = np.array([x, y, 0.0])
-        eye = base + ahead * c["front_forward"] + np.array([0, 0, c["front_height"]])
-        target = base + ahead * c["front_look_ahead"] + np.array([0, 0, c["front_look_height"]])
+        eye = base + ahead * c[f"{kind}_forward"] + np.array([0, 0, c[f"{kind}_height"]])
+        target = base + ahead * c[f"{kind}_look_ahead"] + np.array([0, 0, c[f"{kind}_look_height"]])
         return self.render_at(eye, target, name)
 
     def clamp_to_reach(self, eye: np.ndarray) -> np.ndarray:
