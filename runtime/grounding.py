@@ -260,6 +260,9 @@ def make_backend(cfg: dict[str, Any] | None = None) -> VisionBackend:
     raise ValueError(f"unknown vision backend {name!r}; use maskrcnn or oracle")
 
 
+FROM_TEXT = object()  # Grounder.ground: read the colour from the instruction
+
+
 # -- the grounder ----------------------------------------------------------------------------------
 @dataclass
 class GroundingResult:
@@ -320,15 +323,25 @@ class Grounder:
         return cls(make_backend(cfg), ColourTable.load(colours_path), cfg["score_threshold"], cfg["on_tolerance_m"])
 
     def ground(
-        self, observation: Any, target: str, instruction: str = "", detections: list[Detection] | None = None
+        self,
+        observation: Any,
+        target: str,
+        instruction: str = "",
+        detections: list[Detection] | None = None,
+        colour: str | None | object = FROM_TEXT,
+        referring: Referring | None = None,
     ) -> GroundingResult:
-        """The mask of ``target`` the instruction refers to in this observation (empty result when none)."""
+        """The mask of ``target`` the instruction refers to in this observation (empty result when none).
+
+        ``colour`` and ``referring`` default to what the instruction says; the agent passes them
+        explicitly when an instruction names several objects (the colour belongs to one of them)."""
         rgb = check_rgb(observation.rgb)
         if rgb.shape[0] * rgb.shape[1] == 0:
             return GroundingResult(None, reason="empty frame")
         dets = self.backend.detect(observation) if detections is None else detections
-        colour = parse_colour(instruction, self.colours.names)
-        ref = parse_referring(instruction)
+        if colour is FROM_TEXT:
+            colour = parse_colour(instruction, self.colours.names)
+        ref = parse_referring(instruction) if referring is None else referring
         cands = candidates_of(dets, target, self.score_threshold, colour, rgb, self.colours)
         if not cands:
             what = f"{colour} {target}" if colour else target

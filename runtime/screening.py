@@ -73,6 +73,14 @@ class Screener:
         self._encoder = None
         self._prototypes: dict[str, np.ndarray] = {}
 
+    def _split_verb(self, text: str) -> str | None:
+        """A two-word verb with its object in between: "pick it up", "throw the can away"."""
+        for phrase in self.verb_phrases:
+            head, _, tail = phrase.partition(" ")
+            if tail and " " not in tail and re.search(rf"\b{re.escape(head)}(?: [\w'-]+){{1,3}} {re.escape(tail)}\b", text):
+                return phrase
+        return None
+
     # -- ASR correction -------------------------------------------------------------------
     def correct_asr(self, text: str) -> str:
         words = text.split()
@@ -135,7 +143,7 @@ class Screener:
             return Screened(raw, "truncated", text, f"ends in {last!r}")
         # "can you ..." is a modal, not the object can
         obj = _phrase_in(self.object_phrases, re.sub(r"\bcan (?=you\b|i\b|we\b|u\b)", "", text))
-        verb = _phrase_in(self.verb_phrases, text)
+        verb = _phrase_in(self.verb_phrases, text) or self._split_verb(text)
         ood = _phrase_in(self.cfg["ood_words"], text)
         if ood and not obj:
             return Screened(raw, "ood", text, f"out-of-domain word {ood!r}")

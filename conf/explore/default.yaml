@@ -1,8 +1,10 @@
 # RoboEXP exploration (runtime/explore): every tunable number of the explorer lives here.
 
 vision:
-  backend: oracle            # oracle: ground-truth segmentation from the world's render; learned: later
+  backend: oracle            # oracle: ground-truth segmentation from the world's render; maskrcnn: the trained model
   min_pixels: 8              # an instance mask with fewer pixels is dropped
+  checkpoint_dir: artifacts/runtime_vision   # maskrcnn: the packaged weights (beast-train-vision)
+  score_threshold: 0.5       # maskrcnn: detections below this confidence are dropped
 
 camera:                      # the virtual wrist camera ("move wrist camera to [position]")
   size: 128                  # square image, pixels

@@ -124,10 +124,33 @@ class OracleVision:
         return out
 
 
+class LearnedVision:
+    """The trained Mask R-CNN (``beast-train-vision``) behind the explorer's interface: no instance
+    hints, so memory merges its detections by voxel overlap and label alone."""
+
+    name = "maskrcnn"
+
+    def __init__(self, model: Any, score_threshold: float = 0.5):
+        self.model, self.score_threshold = model, float(score_threshold)
+
+    @classmethod
+    def from_checkpoint(cls, checkpoint_dir: str, score_threshold: float = 0.5, device: str = "cpu") -> LearnedVision:
+        from train.vision.modeling_maskrcnn import VisionModel
+
+        return cls(VisionModel.from_pretrained(checkpoint_dir, device=device), score_threshold)
+
+    def detect(self, view: View) -> list[Detection]:
+        dets = self.model.predict([np.ascontiguousarray(view.rgb)])[0]
+        return [Detection(d.label, d.mask, float(d.score)) for d in dets if d.score >= self.score_threshold]
+
+
 def make_backend(name: str, cfg: dict[str, Any]) -> VisionBackend:
     if name == "oracle":
         return OracleVision(int(cfg["vision"]["min_pixels"]))
-    raise ValueError(f"unknown vision backend {name!r}; available: oracle (a learned backend comes later)")
+    if name == "maskrcnn":
+        v = cfg["vision"]
+        return LearnedVision.from_checkpoint(str(v["checkpoint_dir"]), float(v.get("score_threshold", 0.5)))
+    raise ValueError(f"unknown vision backend {name!r}; use oracle or maskrcnn")
 
 
 class Perception:

@@ -1,0 +1,91 @@
+# The BEAST agent at run time (runtime/agent/): dialog, queue, find, error handling.
+# Every phrase list is a set of alternatives; one is drawn at random (seeded per session).
+# (yes/no words are quoted: YAML reads a bare yes, no, on, off as booleans.)
+# Tags in braces are filled in by the agent: {object} {held} {colour} {place} {status} {example}.
+
+seed: 0
+vision: vision.yaml          # beside this file: the grounding backend (oracle | maskrcnn)
+max_batches_per_utterance: 40   # the paper's K: batches the agent may run before it must listen again
+recover_out_of_range: true   # TargetOutOfRange: go to the target and retry, without asking the user
+max_recoveries: 2            # per action
+initial_look_around: true    # look around once when a session starts, so belief knows what is in view
+explore_on_find: true        # RoboEXP: build the ACSG when a find starts and reach hidden objects by its plan
+find:
+  max_viewpoints: 13         # static viewpoints visited before giving up
+  filler_every: 2            # "I'm still looking" at every other viewpoint
+tip_every_turns: 6           # the go-back-to tip, at most once per this many turns
+parse_threshold: null        # predictor confidence below which a parse is `unsure none` (null: the bundle's)
+
+yes_words: ["yes", "yeah", "yep", "sure", "ok", "okay", "correct", "right", "go ahead", "please do", "of course", "absolutely", "affirmative", "yes please"]
+no_words: ["no", "nope", "nah", "no thanks", "don't", "do not", "stop", "negative", "not now", "never mind"]
+
+# explicit navigation without objects, handled by rules before the predictor (regular expressions)
+navigation:
+  - {pattern: '^(please )?(turn|rotate|spin)( yourself)?( to( the| your)?)? left( 45)?( degrees)?$', actions: [[rotate, left_45]]}
+  - {pattern: '^(please )?(turn|rotate|spin)( yourself)?( to( the| your)?)? right( 45)?( degrees)?$', actions: [[rotate, right_45]]}
+  - {pattern: '^(please )?(turn|rotate)( yourself)? (hard |fully )?left 90( degrees)?$', actions: [[rotate, left_90]]}
+  - {pattern: '^(please )?(turn|rotate)( yourself)? (hard |fully )?right 90( degrees)?$', actions: [[rotate, right_90]]}
+  - {pattern: '^(please )?(turn|spin|rotate)( yourself)? around$', actions: [[rotate, around]]}
+  - {pattern: '^(please )?(move|go|drive|step)( straight)? (forward|ahead|forwards)$', actions: [[move, forward]]}
+  - {pattern: '^(please )?(move|go|drive|step|back) ?(backward|backwards|back|up)?$', actions: [[move, backward]]}
+  - {pattern: '^(please )?(look|glance) around( you)?$', actions: [[look_around, none]]}
+  - {pattern: '^(please )?(go|come|head) back( to where you were)?$', actions: [[goto, previous]]}
+# "go back to the X": the pose where X was last seen or interacted with (action history)
+go_back_pattern: '^(please )?(go|head|come|drive) back to (the |my |that )?(?P<object>[a-z ]+)$'
+
+phrases:
+  greeting:
+    - "Hi! I'm ready. Tell me what to do."
+    - "Hello! What should I do first?"
+    - "Ready when you are. What can I do for you?"
+  tip_go_back:
+    - "Just a tip: if you want me to go back to something I already used, tell me to go back to it. For example, say go back to the {example}."
+    - "By the way, I remember where things were. You can say go back to the {example}."
+  ack_done:
+    - "Done! What next?"
+    - "All done. What should I do next?"
+    - "Finished. Anything else?"
+    - "There you go. What now?"
+  ack_goto: ["I'm here!", "Made it.", "Here I am."]
+  ack_pickup: ["Got it!", "I've got the {object}.", "Picked up the {object}."]
+  ack_place: ["Put it down.", "The {held} is on the {object} now.", "Placed it."]
+  filler_travel: ["Cool! Heading there now.", "On my way.", "Going there now."]
+  filler_search: ["I'm still looking.", "Still searching...", "Not here either, I'll keep looking."]
+  ask_find: ["I don't see a {object}. Would you like me to look for it? Please answer yes or no.",
+             "I can't see any {object} from here. Should I search for it? Yes or no?"]
+  find_found: ["Found the {object}!", "There it is, the {object}.", "I found a {object}."]
+  find_failed: ["I haven't seen any {object} yet. If you've seen one, could you help me get to it?",
+                "I looked everywhere I could and found no {object}. Can you tell me where it is?"]
+  find_declined: ["Okay, I won't look for it. What should I do instead?", "Alright. Tell me where to go then."]
+  find_plan: ["I think the {object} is hidden. I'll get it out.", "From what I explored, the {object} should be {where}. Getting it."]
+  yes_no_nothing_asked: ["I didn't ask anything just now. What should I do?", "Sorry, I wasn't asking a question. What would you like me to do?"]
+  rephrase: ["Sorry, I didn't understand that. Could you say it another way?", "Hmm, I'm not sure what you mean. Can you rephrase?"]
+  repeat: ["Sorry, I think I missed the end of that. Could you repeat it?", "You were cut off. Can you say that again?"]
+  empty: ["I didn't hear anything. What should I do?", "Sorry, I didn't catch that."]
+  harm: ["I can't help with that. Is there something in the kitchen I can do?", "That's not something I will do. Let's stick to kitchen tasks."]
+  ood: ["I can only help with things in this kitchen, like picking up, heating or cleaning things.",
+        "That's outside what I can do here. I can move things around, heat, cool, clean and paint them."]
+  already_holding: ["Hmm, I'm already holding the {held}, so I can't pick up the {object}.",
+                    "My hand is full with the {held}, so I can't take the {object}. Where should I put the {held}?"]
+  already_have: ["I'm already holding the {object}.", "I have the {object} already."]
+  not_holding: ["I'm not holding anything. What should I pick up first?", "My hands are empty, so there is nothing to put down. What should I pick up?"]
+  already_open: ["The {object} is already open.", "It's open already."]
+  already_closed: ["The {object} is already closed.", "It's closed already."]
+  unsure_action: ["I'm not sure how to do that. Could you tell me step by step?", "I don't know that action. Can you break it down for me?"]
+  not_in_world: ["There is no {object} in this kitchen as far as I know.", "I don't think there's a {object} here."]
+  no_object_for_none: ["What should I {action}? I'm not sure which object you mean.", "Which object do you mean?"]
+  correction: ["Okay, forget that.", "Got it, changing plans."]
+  stopped: ["Okay, stopping.", "Alright, I stopped."]
+  # one list per simulator status, for the errors the agent explains instead of fixing itself
+  errors:
+    TargetOutOfRange: ["The {object} is too far away, I couldn't reach it.", "I can't reach the {object} from here."]
+    ObjectUnpowered: ["The {object} has no power. We need to turn the power on first, the fuse box may be off.",
+                      "Nothing happens, the {object} seems unpowered. Maybe the breaker is off?"]
+    AlreadyHoldingObject: ["I'm already holding something, so I can't pick that up.", "My hand is full."]
+    ObjectNotPickedUp: ["I'm not holding anything to put there.", "I need to pick something up first."]
+    ReceptacleIsClosed: ["The {object} is closed. I need to open it first.", "I can't, the {object} is shut. Should I open it? Tell me to open it."]
+    ReceptacleIsFull: ["There's no room in the {object}.", "The {object} is full already."]
+    UnsupportedNavigation: ["Sorry, I can't get there. I think there's something blocking my way.", "I can't drive there from here."]
+    TargetInaccessible: ["I can't get to the {object}. Something is blocking it or covering it.", "The {object} is blocked, I can't reach it."]
+    InvalidCommand: ["I can't do that with the {object}.", "That doesn't work with the {object}."]
+    UnsupportedAction: ["I don't know how to do that yet.", "That action isn't supported."]

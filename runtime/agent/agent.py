@@ -1,0 +1,696 @@
+"""The BEAST agent: one user utterance in, what the agent says and does in the world out.
+
+::
+
+    agent = BeastAgent.build(world, bundle_dir="artifacts/runtime", backend="oracle")
+    turn = agent.start()                      # greeting, a first look around
+    turn = agent.handle("heat the bread")     # screening, dialog act, parse, queue, ground, execute
+    turn.says, [str(s) for s in turn.steps]
+
+For each utterance (BEAST paper, Section 3): a yes/no answer is recognised by rules and updates the
+state (permission to search); anything else is screened (ASR fixes, harm, out of domain,
+truncation), then parsed: explicit navigation without objects and "go back to the X" by rules
+(conf/runtime/agent.yaml), the rest by the trained predictor. The actions go to the back of the
+:class:`ActionQueue`; batches are popped by the paper's three rules and each world-changing
+action is grounded on the latest observation (the vision backend's masks, the colour filter and
+spatial references of runtime/grounding.py) and executed with ``World.execute``, the target given
+as a binary mask the world resolves with the Arena policy.
+
+Secondary modules: ``none`` from the action history; belief checks before acting ("I'm already
+holding the bowl, so I can't pick up the apple"); ``TargetOutOfRange`` recovered by going to the
+target and retrying; every other status explained in words; the find behaviour (ask permission,
+then, when exploration is on, build the RoboEXP scene graph and follow its retrieval plan to a
+hidden object, otherwise visit the static viewpoints nearest first, looking around at each).
+The agent never reads the simulator's ground truth for decisions: only observations, statuses,
+the held object (as Arena's metadata gives it) and its own memory.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from runtime.agent.action_queue import SAY, ActionQueue, AgentAction
+from runtime.agent.dialog import NO, YES, DialogManager, classify_dialog_act, normalise
+from runtime.agent.history import ActionHistory, Belief, HistoryEntry, Pose
+from runtime.grounding import Grounder, Referring, load_vision_config, parse_referring
+from runtime.screening import Screener
+from sim.objects import instance_symbol
+from sim.ontology import Ontology, default_ontology
+
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf" / "runtime"
+DEFAULT_CONFIG = CONF_DIR / "agent.yaml"
+VIEWPOINT = "<viewpoint>"
+#: actions that need an object grounded in the image (the paper: "object interaction actions")
+INTERACTIONS = ("goto", "pickup", "place", "open", "close", "toggle", "pour", "fill", "clean")
+PART_FIXTURE = {"button": "color_changer", "lever": "fuse_box"}
+
+
+def load_agent_config(path: str | Path | None = None) -> dict[str, Any]:
+    return yaml.safe_load(Path(path or DEFAULT_CONFIG).read_text())
+
+
+# -- action prediction ------------------------------------------------------------------------------
+class ActionPredictor:
+    """Explicit navigation by rules, everything else by the trained predictor of the runtime bundle."""
+
+    def __init__(self, cfg: dict[str, Any], bundle_dir: str | Path | None = None, bundle: Any = None):
+        self.rules = [(re.compile(r["pattern"]), [tuple(a) for a in r["actions"]]) for r in cfg["navigation"]]
+        self.go_back = re.compile(cfg["go_back_pattern"])
+        self.threshold = cfg.get("parse_threshold")
+        self._bundle_dir, self._bundle = bundle_dir, bundle
+
+    @property
+    def bundle(self) -> Any:
+        if self._bundle is None:
+            from train.bundle import load_bundle
+
+            self._bundle = load_bundle(self._bundle_dir or "artifacts/runtime")
+        return self._bundle
+
+    def rule(self, text: str) -> list[tuple[str, str]] | None:
+        for pattern, actions in self.rules:
+            if pattern.match(text):
+                return list(actions)
+        return None
+
+    def model(self, text: str) -> tuple[list[tuple[str, str]], float]:
+        from train.predictor.evaluation import predict
+
+        b = self.bundle
+        parse = predict(b.model, b.processor, [text], threshold=self.threshold)[0]
+        return [tuple(a) for a in parse.actions], float(parse.confidence)
+
+
+# -- what a turn did ----------------------------------------------------------------------------------
+@dataclass
+class StepLog:
+    action: str
+    target: str  # the symbol the agent meant
+    grounded: str  # mask | symbol | instance | viewpoint | none
+    status: str
+    message: str = ""
+    resolved: str | None = None  # the instance the world acted on
+
+    def __str__(self) -> str:
+        return f"{self.action} {self.target} [{self.grounded}] -> {self.status}"
+
+
+@dataclass
+class Turn:
+    utterance: str
+    verdict: str = ""  # the screening verdict, or yes / no
+    actions: list[tuple[str, str]] = field(default_factory=list)  # what was parsed
+    says: list[str] = field(default_factory=list)
+    steps: list[StepLog] = field(default_factory=list)
+    frames: list[np.ndarray] = field(default_factory=list)
+    question: str | None = None  # a pending yes/no question, when the turn ends with one
+    failed: bool = False  # an action failed and was explained (no "done!" then)
+    timing: dict[str, float] = field(default_factory=lambda: {"parse_ms": 0.0, "ground_ms": 0.0, "execute_ms": 0.0})
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "utterance": self.utterance,
+            "verdict": self.verdict,
+            "actions": [list(a) for a in self.actions],
+            "says": self.says,
+            "steps": [s.__dict__ for s in self.steps],
+            "question": self.question,
+            "timing": {k: round(v, 2) for k, v in self.timing.items()},
+        }
+
+
+class _Stop(Exception):
+    """Stop working through the queue and wait for the user."""
+
+
+# -- the agent -----------------------------------------------------------------------------------------
+class BeastAgent:
+    def __init__(
+        self,
+        world: Any,
+        predictor: ActionPredictor,
+        grounder: Grounder,
+        screener: Screener,
+        cfg: dict[str, Any] | None = None,
+        onto: Ontology | None = None,
+        explorer_factory: Any = None,
+        record_frames: bool = False,
+        perception: Any = None,
+    ):
+        self.world, self.predictor, self.grounder, self.screener = world, predictor, grounder, screener
+        self.cfg = cfg or load_agent_config()
+        self.onto = onto or default_ontology()
+        self.dialog = DialogManager(self.cfg["phrases"], int(self.cfg["seed"]))
+        self.queue = ActionQueue()
+        self.history = ActionHistory(self.onto)
+        self.belief = Belief()
+        self.explorer_factory = explorer_factory
+        self.explorer: Any = None
+        self.record_frames = record_frames
+        self.pending: dict[str, Any] | None = None  # a yes/no question waiting for its answer
+        self.timestep = 0
+        self.turns = 0
+        self._last_tip = -(10**6)
+        self.obs: Any = None
+        self._dets: tuple[int, list] = (-1, [])
+        self._turn: Turn | None = None
+        self.colours = list(self.onto.attributes["colours"])
+        self.perception = perception
+
+    @classmethod
+    def build(
+        cls,
+        world: Any,
+        bundle_dir: str | Path | None = None,
+        backend: str | None = None,
+        vision_dir: str | Path | None = None,
+        cfg: dict[str, Any] | None = None,
+        explore: bool | None = None,
+        use_embeddings: bool = True,
+        record_frames: bool = False,
+    ) -> BeastAgent:
+        """An agent with the bundle's predictor, the named vision backend and, when asked, exploration."""
+        cfg = cfg or load_agent_config()
+        overrides: dict[str, Any] = {}
+        if backend:
+            overrides["backend"] = backend
+        if vision_dir:
+            overrides["checkpoint_dir"] = str(vision_dir)
+        grounder = Grounder.from_config(CONF_DIR / cfg["vision"], **overrides)
+        explore = cfg["explore_on_find"] if explore is None else explore
+        from runtime.explore.explorer import Explorer, load_explore_config
+        from runtime.explore.perception import Perception
+
+        name = grounder.backend.name
+        ckpt = str(vision_dir or load_vision_config(CONF_DIR / cfg["vision"])["checkpoint_dir"])
+        ecfg = load_explore_config(overrides={"vision": {"backend": name, "checkpoint_dir": ckpt}})
+        perception = Perception(world, ecfg)  # the wrist camera, for looking into opened containers
+        factory = (lambda w: Explorer(w, ecfg, backend=perception.backend)) if explore else None
+
+        return cls(
+            world,
+            ActionPredictor(cfg, bundle_dir),
+            grounder,
+            Screener(use_embeddings=use_embeddings),
+            cfg,
+            explorer_factory=factory,
+            record_frames=record_frames,
+            perception=perception,
+        )
+
+    # -- sessions -----------------------------------------------------------------------------------
+    def start(self) -> Turn:
+        """Greet the user and take a first look (a new session in the current world)."""
+        turn = self._new_turn("")
+        self.obs = self.world.observe()
+        self._remember(self.obs)
+        turn.says.append(self.dialog.say("greeting"))
+        if self.cfg["initial_look_around"]:
+            self.queue.push_back(AgentAction("look_around", origin="rules"))
+            self._work(turn)
+        return self._end_turn(turn)
+
+    def handle(self, utterance: str) -> Turn:
+        """One user utterance: the agent's answer and everything it did."""
+        if self.obs is None:
+            self.obs = self.world.observe()
+        turn = self._new_turn(utterance)
+        t0 = time.perf_counter()
+        act = classify_dialog_act(utterance, self.cfg)
+        if act in (YES, NO):
+            turn.verdict = act
+            self._answer(act == YES, turn)
+            return self._end_turn(turn)
+        if not normalise(utterance):
+            turn.verdict = "empty"
+            turn.says.append(self.dialog.say("empty"))
+            return self._end_turn(turn)
+        screened = self.screener.screen(utterance)
+        turn.verdict = screened.verdict
+        if screened.verdict != "in_domain":
+            key = {"harm": "harm", "ood": "ood", "truncated": "repeat"}[screened.verdict]
+            turn.says.append(self.dialog.say(key))
+            return self._end_turn(turn)
+        text = screened.text
+        if self.pending is not None:  # a new instruction instead of an answer: the question lapses
+            self.pending = None
+            self.queue.clear()
+        if re.search(r"^(stop|cancel|never mind|forget it)\b", text):
+            self.queue.clear()
+            turn.says.append(self.dialog.say("stopped"))
+            return self._end_turn(turn)
+        actions = self._predict(text, turn)
+        turn.timing["parse_ms"] += (time.perf_counter() - t0) * 1000
+        turn.actions = [(a.action, a.target) for a in actions]
+        if any(a.action == "unsure" for a in actions):
+            turn.says.append(self.dialog.say("unsure_action"))
+            return self._end_turn(turn)
+        self.queue.push_back(actions)
+        self._work(turn)
+        return self._end_turn(turn)
+
+    def _new_turn(self, utterance: str) -> Turn:
+        self._turn = Turn(utterance)
+        self.turns += 1
+        return self._turn
+
+    def _end_turn(self, turn: Turn) -> Turn:
+        if self.pending is not None:
+            turn.question = self.pending["question"]
+        elif turn.steps and not self.queue and not turn.failed:
+            turn.says.append(self.dialog.say("ack_done"))
+            known = [s for s in self.history.interacted() if s in self.onto.kinds["fixture"]]
+            if known and self.turns - self._last_tip >= int(self.cfg["tip_every_turns"]):
+                self._last_tip = self.turns
+                turn.says.append(self.dialog.say("tip_go_back", example=self.dialog.rng.choice(known)))
+        self._turn = None
+        return turn
+
+    # -- prediction ---------------------------------------------------------------------------------
+    def _predict(self, text: str, turn: Turn) -> list[AgentAction]:
+        m = self.predictor.go_back.match(text)
+        if m:
+            sym = self._symbol_of(m.group("object"))
+            if sym is not None:
+                return self._go_back(sym, text, turn)
+        rule = self.predictor.rule(text)
+        if rule is not None:
+            return [AgentAction(a, o, text, origin="rules") for a, o in rule]
+        pairs, _conf = self.predictor.model(text)
+        out, named = [], set()
+        for a, o in pairs:
+            colour = self._colour_for(text, o)
+            act = AgentAction(a, o, text, colour, origin="predictor")
+            # a spatial reference belongs to the first action on its object ("pick up the mug on the left")
+            act.meta["referring"] = o not in named and a in ("goto", "pickup", "toggle", "open")
+            named.add(o)
+            out.append(act)
+        return out
+
+    def _symbol_of(self, phrase: str) -> str | None:
+        phrase = phrase.strip()
+        for sym, forms in self.onto.object_synonyms.items():
+            if any(re.search(rf"\b{re.escape(f)}\b", phrase) for f in forms):
+                return sym
+        return None
+
+    def _colour_for(self, text: str, symbol: str) -> str | None:
+        """The colour said of ``symbol`` ("the red mug"); for ``button`` the colour asked for ("paint it red")."""
+        words = re.findall(r"[a-z]+", text.lower())
+        words = ["gray" if w == "grey" else w for w in words]
+        attached: dict[int, str] = {}
+        for sym, forms in self.onto.object_synonyms.items():
+            for f in forms:
+                fw = f.split()
+                for i in range(len(words) - len(fw) + 1):
+                    if words[i : i + len(fw)] == fw:
+                        j = i - 1
+                        while j >= 0 and words[j] in ("big", "small", "large", "little", "tiny", "dark", "light"):
+                            j -= 1
+                        if j >= 0 and words[j] in self.colours:
+                            attached[j] = sym
+        if symbol == "button":
+            free = [w for i, w in enumerate(words) if w in self.colours and i not in attached]
+            return free[-1] if free else None
+        for i, sym in attached.items():
+            if sym == symbol:
+                return words[i]
+        return None
+
+    def _go_back(self, sym: str, text: str, turn: Turn) -> list[AgentAction]:
+        pose = self.history.pose_of(sym)
+        if pose is None and sym in self.belief.seen:
+            pose = self.belief.seen[sym].pose
+        if pose is None:
+            turn.says.append(self.dialog.say("not_in_world", object=sym))
+            return [AgentAction("goto", sym, text, origin="rules")]
+        return [
+            AgentAction("goto", VIEWPOINT, text, origin="history", meta={"pose": pose}),
+            AgentAction("goto", sym, text, origin="history"),
+        ]
+
+    # -- yes / no -----------------------------------------------------------------------------------
+    def _answer(self, yes: bool, turn: Turn) -> None:
+        q, self.pending = self.pending, None
+        if q is None:
+            turn.says.append(self.dialog.say("yes_no_nothing_asked"))
+            return
+        if q["type"] == "find":
+            if not yes:
+                self.queue.clear()
+                turn.says.append(self.dialog.say("find_declined"))
+                return
+            try:
+                self._find(q["action"], turn)
+            except _Stop:
+                return
+            self._work(turn)
+
+    # -- the queue ----------------------------------------------------------------------------------
+    def _work(self, turn: Turn) -> None:
+        batches = 0
+        try:
+            while self.queue and batches < int(self.cfg["max_batches_per_utterance"]):
+                self._run_batch(self.queue.pop_batch(), turn)
+                batches += 1
+        except _Stop:
+            pass
+
+    def _run_batch(self, batch: list[AgentAction], turn: Turn) -> None:
+        done: list[tuple[str, str]] = []
+        objects: list[str] = []
+        try:
+            for a in batch:
+                if a.action == SAY:
+                    turn.says.append(a.target)
+                    continue
+                resolved = self._do(a, turn)
+                if resolved is not None:
+                    done.append((a.action, resolved))
+                    objects.append(resolved)
+        finally:
+            if self.belief.held:
+                objects.append(self.belief.held)
+            if done:
+                self.timestep += 1
+                pose = tuple(self.obs.robot_pose) if self.obs is not None else (0.0, 0.0, 0.0)
+                self.history.add(
+                    HistoryEntry(
+                        self.timestep, pose, batch[0].instruction, self._area(pose), objects, done, self.belief.held
+                    )
+                )
+
+    def _area(self, pose: Pose) -> str | None:
+        best, dist = None, float("inf")
+        for name, (x, y, _) in self.world.viewpoints().items():
+            d = math.hypot(x - pose[0], y - pose[1])
+            if d < dist:
+                best, dist = name, d
+        return best
+
+    # -- one action ---------------------------------------------------------------------------------
+    def _do(self, a: AgentAction, turn: Turn) -> str | None:
+        """Ground and execute one action; the symbol acted on, or None when it was skipped."""
+        if a.action == "look_around":
+            res = self._execute(a, "none", "none", turn)
+            for k, view in enumerate(res.observation.views if res.observation is not None else []):
+                self._remember(view, view=k)
+            return None
+        if a.target == VIEWPOINT:
+            res = self._timed_execute(turn, lambda: self.world.goto_viewpoint(a.meta["pose"]))
+            self._log(turn, a, "viewpoint", res)
+            if not res.success:
+                turn.says.append(self.dialog.error(res.status, "there"))
+                self._stop()
+            return None
+        if a.target == "none" and a.action in INTERACTIONS:
+            resolved = self._resolve_none(a, turn)
+            if resolved is None:
+                return None
+            a.target = resolved
+        if not self._belief_allows(a, turn):
+            return None
+        target, how = self._ground(a, turn)
+        if how == "deferred":
+            return None
+        placed = self.belief.held
+        res = self._execute(a, target, how, turn)
+        if res.success:
+            sym = instance_symbol(res.resolved) if res.resolved else a.target
+            if a.action in ("open", "close"):
+                self.belief.open[sym] = a.action == "open"
+                if a.action == "open":
+                    self._look_inside(sym)
+            elif a.action == "pickup":
+                self.belief.contents.pop(sym, None)
+            elif a.action == "place" and placed is not None:
+                self.belief.contents[placed] = sym
+            return sym
+        self._handle_error(a, res, turn)
+        return None
+
+    def _resolve_none(self, a: AgentAction, turn: Turn) -> str | None:
+        held = self.belief.held
+        if a.action == "pickup" and held is not None:
+            return held  # "heat it": the held object (the belief check then skips the pickup)
+        if a.action in ("fill", "clean"):
+            return "sink"  # the only thing they afford
+        sym = self.history.last_object_for(a.action, exclude={held} if held else None)
+        if sym is None and a.action in ("pickup", "goto", "toggle", "open", "close"):
+            self.pending = None
+            turn.says.append(self.dialog.say("no_object_for_none", action=a.action))
+            self._stop(clear=True)
+        return sym or "none"  # place/pour none: the world picks the nearest afforded receptacle in reach
+
+    def _belief_allows(self, a: AgentAction, turn: Turn) -> bool:
+        held = self.belief.held
+        if a.action == "pickup":
+            if held is not None and held == a.target:
+                return False  # already holding it: nothing to do
+            if held is not None:
+                turn.says.append(self.dialog.say("already_holding", held=held, object=a.target))
+                self._stop(clear=True)
+        if a.action in ("place", "pour", "fill", "clean") and held is None:
+            turn.says.append(self.dialog.say("not_holding"))
+            self._stop(clear=True)
+        if a.action in ("open", "close") and self.belief.open.get(a.target) is (a.action == "open"):
+            turn.says.append(self.dialog.say("already_open" if a.action == "open" else "already_closed", object=a.target))
+            return False
+        return True
+
+    def _stop(self, clear: bool = False) -> None:
+        """Stop and listen; ``clear``: the rest of the instruction is dropped (something went wrong)."""
+        if clear:
+            self.queue.clear()
+            if self._turn is not None:
+                self._turn.failed = True
+        raise _Stop()
+
+    # -- grounding ----------------------------------------------------------------------------------
+    def _detections(self, obs: Any) -> list:
+        if self._dets[0] != id(obs):
+            self._dets = (id(obs), self.grounder.backend.detect(obs))
+        return self._dets[1]
+
+    def _remember(self, obs: Any, view: int = 0) -> None:
+        thr = self.grounder.score_threshold
+        labels = sorted({d.label for d in self._detections(obs) if d.score >= thr})
+        self.belief.see(labels, tuple(obs.robot_pose), self.timestep, view)
+
+    def _ground_in(self, obs: Any, a: AgentAction, symbol: str) -> Any:
+        ref = parse_referring(a.instruction) if a.meta.get("referring") else Referring()
+        if ref.anchor == symbol:
+            ref = Referring()
+        res = self.grounder.ground(obs, symbol, a.instruction, self._detections(obs), colour=a.colour, referring=ref)
+        if not res.found and ref.relation is not None and res.candidates:  # the reference did not hold: any of them
+            return max(res.candidates, key=lambda d: d.area)
+        return res.detection
+
+    def _ground(self, a: AgentAction, turn: Turn) -> tuple[Any, str]:
+        """(target for World.execute, how it was grounded); ``deferred`` when other actions must come first."""
+        sym = a.target
+        if a.action not in INTERACTIONS or sym in ("none", "previous") or sym in self.onto.kinds["direction"]:
+            return sym, "symbol"
+        symbol = instance_symbol(sym)
+        t0 = time.perf_counter()
+        det = self._ground_in(self.obs, a, symbol) if a.origin != "plan" or sym == symbol else None
+        turn.timing["ground_ms"] += (time.perf_counter() - t0) * 1000
+        if det is not None:
+            return det.mask, "mask"
+        if a.origin == "plan":
+            return sym, "instance"  # the agent's own scene graph names the instance (cup_2)
+        here = tuple(self.obs.robot_pose)
+        fixture = symbol if symbol in self.onto.kinds["fixture"] else PART_FIXTURE.get(symbol)
+        if fixture is not None:
+            if a.action == "goto":
+                return fixture, "symbol"  # fixtures are on the map (static viewpoints): no mask needed to drive there
+            if symbol in PART_FIXTURE and self._area(here) == fixture:
+                # a part of the fixture in front of the robot (the lever inside the fuse box, a button)
+                return (f"button_{a.colour}" if symbol == "button" and a.colour else symbol), "memory"
+            if a.retries < int(self.cfg["max_recoveries"]):
+                a.retries += 1
+                self.queue.push_front([AgentAction("goto", fixture, a.instruction, origin="recovery"), a])
+                return None, "deferred"
+            turn.says.append(self.dialog.error("TargetInaccessible", symbol))
+            self._stop(clear=True)
+        inside = self.belief.contents.get(symbol)
+        if inside is not None and self._area(here) == inside:
+            return symbol, "memory"  # seen or put inside by the agent: out of the camera's view, not out of mind
+        if self._just_went_to(symbol, here):
+            return symbol, "memory"  # it drove to the object it saw a moment ago: it is in front of the robot
+        if self.explorer is not None and self._plan_from_graph(a, symbol, turn):
+            return None, "deferred"  # the scene graph knows where it is hidden: follow its plan
+        seen = self.history.pose_of(symbol) or (self.belief.seen[symbol].pose if symbol in self.belief.seen else None)
+        if seen is not None and a.retries < int(self.cfg["max_recoveries"]) and _far(seen, here):
+            a.retries += 1
+            self.queue.push_front([AgentAction("goto", VIEWPOINT, a.instruction, origin="history", meta={"pose": seen}), a])
+            return None, "deferred"
+        # never seen, or not where it was: ask to search (the paper's find)
+        self.pending = {"type": "find", "action": a, "question": self.dialog.say("ask_find", object=symbol)}
+        turn.says.append(self.pending["question"])
+        self._stop()
+        raise AssertionError("unreachable")
+
+    def _just_went_to(self, symbol: str, here: Pose) -> bool:
+        turn = self._turn
+        for step in reversed(turn.steps if turn else []):
+            if step.action == "goto" and step.status == "ActionSuccessful":
+                return step.target == symbol and step.grounded == "mask" and not _far(self.obs.robot_pose, here)
+        return False
+
+    def _look_inside(self, fixture: str) -> None:
+        """After opening a container: a wrist-camera view into it (the head camera cannot see inside)."""
+        if self.perception is None:
+            return
+        w = self.world
+        fx = w.env.fixtures.get(fixture)
+        if fx is None or "inside" not in fx.site_names:
+            return
+        inside = w.d.site(fx.name_of("inside")).xpos.copy()
+        x, y, _ = w.base_pose()
+        out = np.array([x - inside[0], y - inside[1]])
+        out /= max(float(np.linalg.norm(out)), 1e-6)
+        c = self.perception.cfg["camera"]
+        eye = inside + np.array([out[0], out[1], 0.0]) * float(c["inspect_distance"])
+        eye[2] += float(c["inspect_above"])
+        view = self.perception.render_at(self.perception.clamp_to_reach(eye), inside, f"inspect_{fixture}")
+        movables = set(self.onto.kinds["movable"])
+        for det in self.perception.backend.detect(view):
+            if det.label in movables:
+                self.belief.contents[det.label] = fixture
+                self.belief.see([det.label], tuple(w.base_pose()), self.timestep)
+
+    # -- execution ----------------------------------------------------------------------------------
+    def _timed_execute(self, turn: Turn, fn: Any) -> Any:
+        t0 = time.perf_counter()
+        res = fn()
+        turn.timing["execute_ms"] += (time.perf_counter() - t0) * 1000
+        if res.observation is not None:
+            self.obs = res.observation
+            self._remember(self.obs)
+        self.belief.held = instance_symbol(res.held) if res.held else None
+        if self.record_frames and self.obs is not None:
+            turn.frames.append(self.obs.rgb)
+        return res
+
+    def _execute(self, a: AgentAction, target: Any, how: str, turn: Turn) -> Any:
+        if a.action == "goto" and a.origin != "recovery" and how != "none":
+            far = how == "symbol" and a.target in self.onto.kinds["fixture"]
+            if far and self.dialog.rng.random() < 0.5:
+                turn.says.append(self.dialog.say("filler_travel"))
+        res = self._timed_execute(turn, lambda: self.world.execute([(a.action, target)])[-1])
+        self._log(turn, a, how, res)
+        return res
+
+    def _log(self, turn: Turn, a: AgentAction, how: str, res: Any) -> None:
+        turn.steps.append(StepLog(a.action, a.target, how, res.status, res.message, res.resolved))
+
+    def _handle_error(self, a: AgentAction, res: Any, turn: Turn) -> None:
+        sym = instance_symbol(res.resolved) if res.resolved else instance_symbol(a.target)
+        if (
+            res.status == "TargetOutOfRange"
+            and self.cfg["recover_out_of_range"]
+            and a.retries < int(self.cfg["max_recoveries"])
+        ):
+            a.retries += 1
+            goto = AgentAction("goto", a.target, a.instruction, a.colour, origin="recovery", meta=dict(a.meta))
+            self.queue.push_front([AgentAction("look_around", origin="recovery"), goto, a])
+            return
+        if res.status == "ReceptacleIsClosed" and res.resolved:
+            box = self._closed_box(a, res)
+            if box:
+                self.belief.open[box] = False
+                sym = box
+        turn.says.append(self.dialog.error(res.status, sym))
+        turn.failed = True
+        self._stop(clear=True)
+
+    @staticmethod
+    def _closed_box(a: AgentAction, res: Any) -> str | None:
+        m = re.search(r"closed (\w+)|the (\w+) is closed", res.message)
+        return (m.group(1) or m.group(2)) if m else None
+
+    # -- find ---------------------------------------------------------------------------------------
+    def _find(self, a: AgentAction, turn: Turn) -> None:
+        symbol = instance_symbol(a.target)
+        if self.explorer_factory is not None and self._find_by_exploring(a, symbol, turn):
+            return
+        self._find_by_viewpoints(a, symbol, turn)
+
+    def _find_by_exploring(self, a: AgentAction, symbol: str, turn: Turn) -> bool:
+        """RoboEXP: explore (opening and lifting, then restoring), then follow the graph's retrieval plan."""
+        t0 = time.perf_counter()
+        if self.explorer is None:
+            self.explorer = self.explorer_factory(self.world)
+            self.explorer.explore()
+        turn.timing["execute_ms"] += (time.perf_counter() - t0) * 1000
+        self.belief.open.clear()  # the explorer restored what it opened; the agent re-learns the rest
+        self.obs = self.world.observe()
+        return self._plan_from_graph(a, symbol, turn)
+
+    def _plan_from_graph(self, a: AgentAction, symbol: str, turn: Turn) -> bool:
+        if a.origin == "plan" or not self.explorer.exists(symbol):
+            return False
+        try:
+            plan = self.explorer.retrieval_plan(symbol, instances=True)
+        except Exception:  # noqa: BLE001  (a part or fixture: no plan to follow)
+            return False
+        node = plan[-1][1]
+        where = self.explorer.graph.support_of(node) if hasattr(self.explorer.graph, "support_of") else None
+        where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
+        turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
+        steps = [AgentAction(act, tgt, a.instruction, origin="plan") for act, tgt in plan]
+        if a.action == "goto":
+            steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
+        elif a.action == "pickup":
+            pass
+        else:
+            steps = steps[:-2] + [AgentAction("goto", node, a.instruction, origin="plan"), a]
+        self.queue.push_front(steps)
+        return True
+
+    def _find_by_viewpoints(self, a: AgentAction, symbol: str, turn: Turn) -> None:
+        """The paper's find: static viewpoints, nearest first, a look around at each."""
+        points = dict(self.world.viewpoints())
+        here = tuple(self.obs.robot_pose)
+        visited = 0
+        while points and visited < int(self.cfg["find"]["max_viewpoints"]):
+            name = min(points, key=lambda n: math.hypot(points[n][0] - here[0], points[n][1] - here[1]))
+            pose = points.pop(name)
+            visited += 1
+            if visited % int(self.cfg["find"]["filler_every"]) == 0:
+                turn.says.append(self.dialog.say("filler_search"))
+            res = self._timed_execute(turn, lambda pose=pose: self.world.goto_viewpoint(pose))
+            self._log(turn, AgentAction("goto", VIEWPOINT), "viewpoint", res)
+            if not res.success:
+                continue
+            here = tuple(res.robot_pose)
+            look = self._execute(AgentAction("look_around", origin="find"), "none", "none", turn)
+            views = look.observation.views if look.observation is not None else []
+            for k, view in enumerate(views):
+                self._remember(view, view=k)
+                if self._ground_in(view, a, symbol) is None:
+                    continue
+                x, y, yaw = here
+                if k:
+                    face = (x, y, yaw + k * math.pi / 2)
+                    res = self._timed_execute(turn, lambda face=face: self.world.goto_viewpoint(face))
+                    self._log(turn, AgentAction("goto", VIEWPOINT), "viewpoint", res)
+                turn.says.append(self.dialog.say("find_found", object=symbol))
+                a.retries = 0
+                self.queue.push_front(a)
+                return
+        turn.says.append(self.dialog.say("find_failed", object=symbol))
+        self._stop(clear=True)
+
+
+def _far(a: Pose, b: Pose, tol: float = 0.05) -> bool:
+    return math.hypot(a[0] - b[0], a[1] - b[1]) > tol or abs(math.remainder(a[2] - b[2], 2 * math.pi)) > 0.1
