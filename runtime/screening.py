@@ -160,6 +160,9 @@ class Screener:
                 return Screened(raw, best_bad, text, f"similar to {best_bad} examples ({sims[best_bad]:.2f})")
         if verb:
             return Screened(raw, "in_domain", text, f"names {verb!r}")
+        colour = _phrase_in(list(self.o.attributes["colours"]), text)
+        if colour and re.match(r"^(please )?(make|turn|paint|dye|colou?r|change)\b", text):
+            return Screened(raw, "in_domain", text, f"asks for the colour {colour!r}")
         if self.use_embeddings and sims["in_domain"] >= self.cfg["min_similarity"]:
             return Screened(raw, "in_domain", text, f"similar to in-domain examples ({sims['in_domain']:.2f})")
         return Screened(raw, "ood", text, "no action or object of this world: ask the user to rephrase")

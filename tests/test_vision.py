@@ -249,3 +249,11 @@ def test_bad_input_gives_clear_errors_or_empty_results():
     empty = arena_metrics([[]], [GroundTruth(np.full((4, 4), -1), [], {})], ["mug"])
     assert empty["arena_mAP"] == 0.0 and empty["predictions"] == 0
     assert coco_metrics([[]], [GroundTruth(np.full((4, 4), -1), [], {})], ["mug"])["mAP"] == 0.0
+
+
+def test_a_frame_without_instances_gives_empty_targets():
+    """Frames where nothing is in view (a wall) are legal training samples: empty boxes and masks."""
+    from train.vision.processor_maskrcnn import targets_from_instances
+
+    t = targets_from_instances(np.full((8, 8), -1), [], {}, ["apple"], 4)
+    assert t["boxes"].shape == (0, 4) and t["labels"].shape == (0,) and tuple(t["masks"].shape) == (0, 8, 8)

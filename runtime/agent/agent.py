@@ -164,6 +164,7 @@ class BeastAgent:
         self._turn: Turn | None = None
         self.colours = list(self.onto.attributes["colours"])
         self.perception = perception
+        self._colour_of: dict[str, str] = {}  # the colour last said of an object, for pronouns
 
     @classmethod
     def build(
@@ -415,7 +416,8 @@ class BeastAgent:
             resolved = self._resolve_none(a, turn)
             if resolved is None:
                 return None
-            a.target = resolved
+            a.target, a.meta["from_none"] = resolved, True
+            a.colour = a.colour or self._colour_of.get(resolved)  # "pick it up": the red cup it meant before
         if not self._belief_allows(a, turn):
             return None
         target, how = self._ground(a, turn)
@@ -425,6 +427,8 @@ class BeastAgent:
         res = self._execute(a, target, how, turn)
         if res.success:
             sym = instance_symbol(res.resolved) if res.resolved else a.target
+            if a.colour and sym == instance_symbol(a.target):
+                self._colour_of[sym] = a.colour
             if a.action in ("open", "close"):
                 self.belief.open[sym] = a.action == "open"
                 if a.action == "open":
@@ -454,6 +458,8 @@ class BeastAgent:
         held = self.belief.held
         if a.action == "pickup":
             if held is not None and held == a.target:
+                if not a.meta.get("from_none"):  # "heat it" starts with pickup none: no need to say so
+                    turn.says.append(self.dialog.say("already_have", object=held))
                 return False  # already holding it: nothing to do
             if held is not None:
                 turn.says.append(self.dialog.say("already_holding", held=held, object=a.target))
@@ -543,7 +549,8 @@ class BeastAgent:
         turn = self._turn
         for step in reversed(turn.steps if turn else []):
             if step.action == "goto" and step.status == "ActionSuccessful":
-                return step.target == symbol and step.grounded == "mask" and not _far(self.obs.robot_pose, here)
+                went = step.grounded in ("mask", "instance") and instance_symbol(step.target) == symbol
+                return went and not _far(self.obs.robot_pose, here)
         return False
 
     def _look_inside(self, fixture: str) -> None:
@@ -559,8 +566,9 @@ class BeastAgent:
         out = np.array([x - inside[0], y - inside[1]])
         out /= max(float(np.linalg.norm(out)), 1e-6)
         c = self.perception.cfg["camera"]
-        eye = inside + np.array([out[0], out[1], 0.0]) * float(c["inspect_distance"])
-        eye[2] += float(c["inspect_above"])
+        drawer = fixture == "drawer"  # a drawer is looked into from above, a door from in front
+        eye = inside + np.array([out[0], out[1], 0.0]) * float(c["drawer_inspect_out" if drawer else "inspect_distance"])
+        eye[2] += float(c["drawer_inspect_above" if drawer else "inspect_above"])
         view = self.perception.render_at(self.perception.clamp_to_reach(eye), inside, f"inspect_{fixture}")
         movables = set(self.onto.kinds["movable"])
         for det in self.perception.backend.detect(view):
@@ -637,8 +645,9 @@ class BeastAgent:
         return self._plan_from_graph(a, symbol, turn)
 
     def _plan_from_graph(self, a: AgentAction, symbol: str, turn: Turn) -> bool:
-        if a.origin == "plan" or not self.explorer.exists(symbol):
+        if a.origin == "plan" or a.meta.get("planned") or not self.explorer.exists(symbol):
             return False
+        a.meta["planned"] = True
         try:
             plan = self.explorer.retrieval_plan(symbol, instances=True)
         except Exception:  # noqa: BLE001  (a part or fixture: no plan to follow)
@@ -647,7 +656,10 @@ class BeastAgent:
         where = self.explorer.graph.support_of(node) if hasattr(self.explorer.graph, "support_of") else None
         where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
         turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
-        steps = [AgentAction(act, tgt, a.instruction, origin="plan") for act, tgt in plan]
+        steps = [
+            AgentAction(act, tgt, a.instruction, a.colour if instance_symbol(tgt) == symbol else None, origin="plan")
+            for act, tgt in plan
+        ]
         if a.action == "goto":
             steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
         elif a.action == "pickup":

@@ -87,7 +87,8 @@ class UserScript:
         if not held or cap is None or len(held) < cap:
             return
         self.say(f"go to the {device.replace('_', ' ')}")
-        self.say(f"open the {device.replace('_', ' ')}")
+        if device in self.w.onto.group("openable"):
+            self.say(f"open the {device.replace('_', ' ')}")
         self.say(f"pick up the {self.name(held[0])}")
         self.say("put it on the counter", "put it down on the counter")
 
@@ -161,6 +162,7 @@ class UserScript:
             self.deliver()
         elif t == "color_deliver":
             self.power_first(["color_changer"])
+            self.clear("color_changer")
             self.fetch()
             self.say(f"paint it {m.colour}", f"make it {m.colour}")
             self.say("pick it up", f"pick up the {instance_symbol(m.target).replace('_', ' ')}")
