@@ -5,6 +5,7 @@
     beast screen "pick up the ball"               ASR-corrected text and a verdict
     beast screen --file utterances.jsonl
     beast explore --seed 3 --out /tmp/explore        RoboEXP: the ACSG (JSON, PNG), frames, metrics
+    beast chat | beast demo | beast missions          the BEAST agent (runtime/agent/cli.py)
 
 Bad input (a missing file, a malformed line, no bundle) is one line on stderr and exit 2.
 """
@@ -115,6 +116,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser(
         "explore", help="RoboEXP: explore a scene and build its action-conditioned scene graph", add_help=False
     )
+    sub.add_parser("chat", help="talk to the BEAST agent in a robosuite kitchen", add_help=False)
+    sub.add_parser("demo", help="a scripted session with the agent -> MP4/GIF and a transcript", add_help=False)
+    sub.add_parser("missions", help="run a mission suite and report success per type (Table 4)", add_help=False)
     return ap
 
 
@@ -127,6 +131,10 @@ def main(argv: list[str] | None = None) -> None:
         from runtime.explore.cli import explore_main
 
         sys.exit(explore_main(argv[1:]))
+    if argv[:1] and argv[0] in ("chat", "demo", "missions"):  # the BEAST agent (beast chat --help)
+        from runtime.agent.cli import agent_main
+
+        sys.exit(agent_main(argv[0], argv[1:]))
     args = build_parser().parse_args(argv)
     try:
         if getattr(args, "beam_size", 1) < 1:

@@ -240,7 +240,7 @@ class BeastAgent:
             key = {"harm": "harm", "ood": "ood", "truncated": "repeat"}[screened.verdict]
             turn.says.append(self.dialog.say(key))
             return self._end_turn(turn)
-        text = screened.text
+        text = _keep_punctuation(utterance, screened.text)  # "the apple, no, the bread": the comma matters
         if self.pending is not None:  # a new instruction instead of an answer: the question lapses
             self.pending = None
             self.queue.clear()
@@ -292,6 +292,7 @@ class BeastAgent:
             act = AgentAction(a, o, text, colour, origin="predictor")
             # a spatial reference belongs to the first action on its object ("pick up the mug on the left")
             act.meta["referring"] = o not in named and a in ("goto", "pickup", "toggle", "open")
+            act.meta["single"] = len(pairs) == 1
             named.add(o)
             out.append(act)
         return out
@@ -458,7 +459,7 @@ class BeastAgent:
         held = self.belief.held
         if a.action == "pickup":
             if held is not None and held == a.target:
-                if not a.meta.get("from_none"):  # "heat it" starts with pickup none: no need to say so
+                if not a.meta.get("from_none") or a.meta.get("single"):  # not for "heat it" (pickup none, ...)
                     turn.says.append(self.dialog.say("already_have", object=held))
                 return False  # already holding it: nothing to do
             if held is not None:
@@ -702,6 +703,17 @@ class BeastAgent:
                 return
         turn.says.append(self.dialog.say("find_failed", object=symbol))
         self._stop(clear=True)
+
+
+def _keep_punctuation(raw: str, corrected: str) -> str:
+    """The utterance, lower case, with screening's ASR fixes but its punctuation kept."""
+    tokens, fixed = raw.lower().split(), corrected.split()
+    cores = [re.sub(r"[^\w'-]", "", t) for t in tokens]
+    if len([c for c in cores if c]) != len(fixed):
+        return corrected
+    it = iter(fixed)
+    out = [t.replace(c, next(it)) if c else t for t, c in zip(tokens, cores, strict=True)]
+    return " ".join(out)
 
 
 def _far(a: Pose, b: Pose, tol: float = 0.05) -> bool:

@@ -48,7 +48,8 @@ class DialogManager:
         text = self.rng.choice(choices)
         self._last[act] = text
         tags = {k: str(v).replace("_", " ") for k, v in tags.items() if v is not None}
-        return re.sub(r"\{(\w+)\}", lambda m: tags.get(m.group(1), "it"), text)
+        text = re.sub(r"\{(\w+)\}", lambda m: tags.get(m.group(1), "it"), text)
+        return re.sub(r"\b([Aa]) (?=[aeiou])", r"\1n ", text)  # "a apple" -> "an apple"
 
     def error(self, status: str, obj: str | None) -> str:
         return self.say("errors", status=status, object=obj or "it")

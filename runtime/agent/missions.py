@@ -363,6 +363,6 @@ def table4(summaries: list[dict[str, Any]], paper: dict[str, Any] | None = None)
     overall = " | ".join(f"**{100 * s['success_rate']:.1f}** ({s['n']})" for s in summaries)
     row = f"| Overall | | {overall} |"
     if paper:
-        row += f" {paper.get('overall', {}).get('beast', '-')} | {paper.get('overall', {}).get('vl_qa', '-')} |"
+        row += f" {paper.get('beast', '-')} | {paper.get('arena_vl_baseline', '-')} |"
     lines.append(row)
     return "\n".join(lines) + "\n"

@@ -4,7 +4,8 @@
   when a movable object lies in the door's swept volume or the drawer's pull path (ground
   truth from the door/tray geoms, :func:`blockers`), or when the fixture is marked stuck; a
   ``pickup`` of a slippery object fails with ``ObjectNotPickedUp``. The proper ``sim`` change:
-  the same check inside ``sim.skills.Open`` (and ``stuck``/``slippery`` flags in the scene spec).
+  the same check inside ``sim.skills.Open`` (``sim.skills.Close`` already checks the door's arc
+  with ``sim.state.door_blockers``), and ``stuck``/``slippery`` flags in the scene spec.
 - :func:`place_at`: put the held object down at an exact pose (the paper's "pick back" needs
   it; ``place`` picks a free spot). The proper change: a ``place_at`` skill in ``sim.skills``.
 - Interventions made outside the robot (:func:`add_object`, :func:`remove_object`,
@@ -14,11 +15,9 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from sim import state as st
@@ -28,65 +27,9 @@ if TYPE_CHECKING:  # pragma: no cover
     from sim.world import StepResult, World
 
 
-def _object_samples(world: World, obj: str) -> np.ndarray:
-    p = st.object_pos(world, obj)
-    e = st.object_extent(world, obj)
-    ring = [np.zeros(2)] + [
-        e.radius * np.array([math.cos(a), math.sin(a)]) for a in np.linspace(0, 2 * math.pi, 8, False)
-    ]
-    out = []
-    for dz in (e.bottom + 0.005, (e.bottom + e.top) / 2, e.top - 0.005):
-        for r in ring:
-            out.append([p[0] + r[0], p[1] + r[1], p[2] + dz])
-    return np.array(out)
-
-
 def blockers(world: World, fixture: str) -> list[str]:
-    """Movable objects that the fixture's door or drawer would hit when opened (ground truth)."""
-    fx = world.env.fixtures[fixture]
-    m, d = world.m, world.d
-    bid = world.env.fixture_body_ids[fixture]
-    R = d.xmat[bid].reshape(3, 3)
-    normal = R[:, 0]
-    out = []
-    if "door_hinge" in fx.joint_specs_local:
-        if st.is_open(world, fixture):
-            return []
-        door_body = m.body(fx.name_of("door")).id
-        hinge = d.xpos[door_body].copy()
-        gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, fx.name_of("door"))
-        half = m.geom_size[gid]
-        along = d.xmat[door_body].reshape(3, 3)[:, 1]
-        width, z0, z1 = 2 * half[1], d.geom_xpos[gid][2] - half[2], d.geom_xpos[gid][2] + half[2]
-        angle = abs(fx.joint_specs_local["door_hinge"].open)
-        for obj in sorted(world.active):
-            if obj == world.held:
-                continue
-            q = _object_samples(world, obj) - hinge
-            a, b = q @ normal, q @ along
-            ang = np.arctan2(a, b)
-            hit = (a >= 0) & (np.hypot(a, b) <= width) & (ang >= 0) & (ang <= angle) & (q[:, 2] + hinge[2] >= z0)
-            hit &= q[:, 2] + hinge[2] <= z1
-            if hit.any():
-                out.append(obj)
-    elif "tray_slide" in fx.joint_specs_local:
-        if st.is_open(world, fixture):
-            return []
-        gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, fx.name_of("tray_front"))
-        half = m.geom_size[gid]
-        c = d.geom_xpos[gid]
-        face = c + normal * half[0]
-        travel = fx.joint_specs_local["tray_slide"].open
-        lateral = R[:, 1]
-        for obj in sorted(world.active):
-            if obj == world.held:
-                continue
-            q = _object_samples(world, obj) - face
-            a, b, z = q @ normal, q @ lateral, q[:, 2]
-            hit = (a >= 0) & (a <= travel + 0.03) & (np.abs(b) <= half[1]) & (np.abs(z) <= half[2])
-            if hit.any():
-                out.append(obj)
-    return out
+    """Movable objects that the fixture's door or drawer would hit when opened (ground truth, ``sim.state``)."""
+    return st.door_blockers(world, fixture) + st.drawer_blockers(world, fixture)
 
 
 @dataclass

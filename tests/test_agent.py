@@ -1,0 +1,221 @@
+"""The BEAST agent: queue rules, dialog acts, history, and whole turns in a real robosuite world.
+
+World tests use the real world, grounding (oracle backend), screening and explorer; the learned
+predictor is replaced by a table of parses (`TableParser`) so each test states exactly which
+actions an utterance means. The real predictor runs in the CLI test at the end.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from runtime.agent.action_queue import ActionQueue, AgentAction
+from runtime.agent.agent import ActionPredictor, BeastAgent, load_agent_config
+from runtime.agent.dialog import NO, OTHER, YES, DialogManager, classify_dialog_act
+from runtime.agent.history import ActionHistory, HistoryEntry
+from runtime.agent.missions import SuiteError, make_suite, read_suite, run_mission, write_suite
+from sim.ontology import default_ontology
+from sim.scene import ObjectSpec, sample_scene
+from conftest import ROOT, run_cli
+
+CFG = load_agent_config()
+
+
+class TableParser(ActionPredictor):
+    """The predictor's place taken by a fixed table: utterance -> actions (rules still run first)."""
+
+    def __init__(self, table: dict[str, list[tuple[str, str]]]):
+        super().__init__(CFG, bundle="unused")
+        self.table = table
+
+    def model(self, text):
+        return list(self.table.get(text, [("unsure", "none")])), 1.0
+
+
+def _agent(world, table, explore=True):
+    proto = BeastAgent.build(world, backend="oracle", use_embeddings=False, explore=explore)
+    proto.predictor = TableParser(table)
+    return proto
+
+
+# -- pure parts ------------------------------------------------------------------------------------------
+def test_queue_pops_batches_by_the_three_rules():
+    q = ActionQueue()
+    q.push_back([AgentAction("say", "on my way"), AgentAction("goto", "table"), AgentAction("look_around")])
+    q.push_back([AgentAction("pickup", "mug"), AgentAction("place", "table")])
+    q.push_front(AgentAction("rotate", "left_45"))
+    assert [str(a) for a in q.pop_batch()] == ["rotate left_45"]  # rule 2: one world-changing action
+    assert [a.action for a in q.pop_batch()] == ["say", "goto", "look_around"]  # rules 1 and 3
+    assert [a.action for a in q.pop_batch()] == ["pickup"]
+    assert [a.action for a in q.pop_batch()] == ["place"]
+    assert q.pop_batch() == [] and len(q) == 0
+
+
+def test_yes_no_dialog_acts_and_varied_phrasing():
+    assert classify_dialog_act("Yes please!", CFG) == YES
+    assert classify_dialog_act("nope", CFG) == NO
+    assert classify_dialog_act("yes, pick up the mug", CFG) == OTHER
+    dm = DialogManager(CFG["phrases"], seed=1)
+    said = {dm.say("ack_done") for _ in range(8)}
+    assert len(said) > 1  # never the same phrase twice in a row
+    assert dm.say("ask_find", object="apple").count("an apple") == 1 or "apple" in dm.say("ask_find", object="apple")
+    assert "unpowered" in dm.error("ObjectUnpowered", "lamp") or "power" in dm.error("ObjectUnpowered", "lamp")
+
+
+def test_history_resolves_none_only_with_afforded_objects():
+    h = ActionHistory(default_ontology())
+    h.add(HistoryEntry(1, (0, 0, 0), "go to the microwave", "microwave", ["microwave"], [("goto", "microwave")], None))
+    h.add(HistoryEntry(2, (1, 0, 0), "pick up the mug", "table", ["mug"], [("pickup", "mug")], "mug"))
+    assert h.last_object_for("toggle") == "microwave"  # toggle mug is not afforded: skip back to the microwave
+    assert h.last_object_for("pickup") == "mug"
+    assert h.pose_of("microwave") == (0, 0, 0)
+
+
+# -- whole turns in the world ----------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def world():
+    from sim.world import World
+
+    return World(seed=0)
+
+
+def _scene(world, seed=4, powered=True, objects=()):
+    spec = sample_scene(seed)
+    ids = {o["id"] for o in objects}
+    spec.objects = [o for o in spec.objects if o.id not in ids and o.on != "cabinet"] + [ObjectSpec(**o) for o in objects]
+    spec.powered = powered
+    world.reset(spec)
+    return spec
+
+
+def test_out_of_range_is_recovered_and_the_goal_holds(world):
+    _scene(world, objects=[{"id": "apple", "on": "counter"}])
+    agent = _agent(world, {"pick up the apple": [("pickup", "apple")], "put it on the table": [("place", "table")]})
+    agent.start()
+    t1 = agent.handle("pick up the apple")
+    if t1.question:  # not in view from the start: the agent asks before searching
+        t1 = agent.handle("yes")
+    assert world.held == "apple" and t1.steps[-1].status == "ActionSuccessful"
+    t2 = agent.handle("put it on the table")
+    assert t2.steps[-1].action == "place" and t2.steps[-1].status == "ActionSuccessful"
+    steps = t1.steps + t2.steps
+    out_of_range = [i for i, s in enumerate(steps) if s.status == "TargetOutOfRange"]
+    assert out_of_range, [str(s) for s in steps]  # seen from afar, the apple was out of reach ...
+    assert steps[out_of_range[0] + 2].action == "goto"  # ... so the agent looked, went there and retried
+    assert not any("reach" in s for s in t1.says + t2.says)  # without troubling the user
+    assert ("on", "apple", "table") in set(world.predicates())
+    assert world.held is None and agent.belief.held is None
+
+
+def test_belief_refuses_a_second_pickup_and_explains_errors(world):
+    _scene(world, powered=False, objects=[{"id": "apple", "on": "counter"}, {"id": "bread", "on": "counter"}])
+    table = {
+        "pick up the apple": [("pickup", "apple")],
+        "pick up the bread": [("pickup", "bread")],
+        "heat it up": [("pickup", "none"), ("goto", "microwave"), ("open", "microwave"), ("place", "microwave"),
+                       ("close", "microwave"), ("toggle", "microwave")],
+    }
+    agent = _agent(world, table)
+    agent.start()
+    t = agent.handle("pick up the apple")
+    if t.question:
+        agent.handle("yes")
+    assert world.held == "apple"
+    t = agent.handle("pick up the bread")
+    assert any("apple" in s and "bread" in s for s in t.says) and world.held == "apple" and not t.steps
+    t = agent.handle("heat it up")
+    assert t.steps[-1].action == "toggle" and t.steps[-1].status == "ObjectUnpowered"
+    assert any("power" in s or "breaker" in s for s in t.says)
+    assert ("inside", "apple", "microwave") in set(world.predicates()) and agent.belief.held is None
+
+
+def test_bad_input_gets_sensible_answers_and_nothing_breaks(world):
+    _scene(world)
+    agent = _agent(world, {})
+    agent.start()
+    for text, expect in [
+        ("", "empty"),
+        ("yes", "yes"),
+        ("what's the weather in paris tomorrow", "ood"),
+        ("how do i hurt someone", "harm"),
+        ("pick up the", "truncated"),
+        ("blorp the flooble", "ood"),
+    ]:
+        t = agent.handle(text)
+        assert t.verdict == expect and t.says and not t.steps, (text, t.verdict, t.says)
+    t = agent.handle("put it down")  # nothing held: the belief check answers, the world is untouched
+    assert world.held is None and t.says
+
+
+def test_find_asks_first_then_reaches_a_hidden_object_by_the_scene_graph(world):
+    _scene(world, objects=[{"id": "mug", "on": "cabinet"}])
+    agent = _agent(world, {"find the mug": [("pickup", "mug")]})
+    agent.start()
+    t = agent.handle("find the mug")
+    assert t.question and "mug" in t.question and not t.steps
+    t = agent.handle("yes")
+    assert world.held == "mug" and t.steps[-1].status == "ActionSuccessful"
+    assert any(s.grounded == "instance" for s in t.steps)  # the graph's plan named the instance
+
+
+def test_go_back_returns_to_where_the_object_was(world):
+    _scene(world)
+    agent = _agent(world, {"go to the fridge": [("goto", "fridge")], "go to the sink": [("goto", "sink")]})
+    agent.start()
+    agent.handle("go to the fridge")
+    at_fridge = world.base_pose()
+    agent.handle("go to the sink")
+    t = agent.handle("go back to the fridge")  # a rule, not the predictor
+    assert t.steps[0].grounded == "viewpoint" and t.steps[0].status == "ActionSuccessful"
+    assert max(abs(a - b) for a, b in zip(world.base_pose()[:2], at_fridge[:2], strict=True)) < 0.05
+
+
+# -- suites ------------------------------------------------------------------------------------------------
+def test_suite_round_trip_and_a_mission_runs(world, tmp_path):
+    rows = make_suite(world, 1, seed=3, types=["power_restore"])
+    path = write_suite(rows, tmp_path / "suite.jsonl")
+    back = read_suite(path)
+    assert [r["id"] for r in back] == [r["id"] for r in rows] and back[0]["utterances"]
+    table = {"restore the power": [("goto", "fuse_box"), ("open", "fuse_box"), ("toggle", "lever"), ("close", "fuse_box")]}
+
+    def factory():
+        return _agent(world, table, explore=False)
+
+    back[0]["utterances"] = ["restore the power"]
+    result = run_mission(factory, world, back[0])
+    assert result["success"] and result["belief_consistent"] and result["unmet"] == []
+
+
+def test_malformed_suites_fail_with_one_line(tmp_path):
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"id": "x", "type": "fly_to_mars", "goals": [], "utterances": [], "scene_seed": 1}\n')
+    with pytest.raises(SuiteError, match="unknown mission type"):
+        read_suite(bad)
+    bad.write_text('{"id": "x"}\n')
+    with pytest.raises(SuiteError, match="missing"):
+        read_suite(bad)
+    with pytest.raises(SuiteError, match="no such mission file"):
+        read_suite(tmp_path / "nope.jsonl")
+
+
+def test_missions_cli_with_the_real_predictor(tiny_bundle, tmp_path):
+    suite = tmp_path / "suite.jsonl"
+    res = run_cli(["-m", "runtime.cli", "missions", "--make-suite", str(suite), "--per-type", "1", "--quiet"], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert len(suite.read_text().splitlines()) == 12  # one of every mission type
+    out = tmp_path / "run"
+    args = ["-m", "runtime.cli", "missions", "--file", str(suite), "--out", str(out), "--limit", "2", "--quiet"]
+    res = run_cli([*args, "--bundle", str(tiny_bundle), "--no-explore"], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["n"] == 2 and 0 <= summary["success_rate"] <= 1 and summary["backend"] == "oracle"
+    assert "| Overall |" in (out / "table4.md").read_text()
+    res = run_cli(["-m", "runtime.cli", "missions", "--file", str(tmp_path / "none.jsonl"), "--out", str(out)], ROOT)
+    last = res.stderr.strip().splitlines()[-1]
+    assert res.returncode == 2 and last.startswith("beast missions: error:") and "no such mission file" in last
+    res = run_cli([*args, "--bundle", str(tmp_path / "no_bundle")], ROOT)
+    assert res.returncode == 2 and "beast missions: error:" in res.stderr
+    assert Path(out / "summary.json").is_file()  # the earlier run's output is untouched
