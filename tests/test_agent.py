@@ -11,6 +11,7 @@ import json
 from pathlib import Path
 
 import pytest
+from conftest import ROOT, run_cli
 
 from runtime.agent.action_queue import ActionQueue, AgentAction
 from runtime.agent.agent import ActionPredictor, BeastAgent, load_agent_config
@@ -19,7 +20,6 @@ from runtime.agent.history import ActionHistory, HistoryEntry
 from runtime.agent.missions import SuiteError, make_suite, read_suite, run_mission, write_suite
 from sim.ontology import default_ontology
 from sim.scene import ObjectSpec, sample_scene
-from conftest import ROOT, run_cli
 
 CFG = load_agent_config()
 
@@ -85,7 +85,9 @@ def world():
 def _scene(world, seed=4, powered=True, objects=()):
     spec = sample_scene(seed)
     ids = {o["id"] for o in objects}
-    spec.objects = [o for o in spec.objects if o.id not in ids and o.on != "cabinet"] + [ObjectSpec(**o) for o in objects]
+    spec.objects = [o for o in spec.objects if o.id not in ids and o.on != "cabinet"] + [
+        ObjectSpec(**o) for o in objects
+    ]
     spec.powered = powered
     world.reset(spec)
     return spec
@@ -115,8 +117,14 @@ def test_belief_refuses_a_second_pickup_and_explains_errors(world):
     table = {
         "pick up the apple": [("pickup", "apple")],
         "pick up the bread": [("pickup", "bread")],
-        "heat it up": [("pickup", "none"), ("goto", "microwave"), ("open", "microwave"), ("place", "microwave"),
-                       ("close", "microwave"), ("toggle", "microwave")],
+        "heat it up": [
+            ("pickup", "none"),
+            ("goto", "microwave"),
+            ("open", "microwave"),
+            ("place", "microwave"),
+            ("close", "microwave"),
+            ("toggle", "microwave"),
+        ],
     }
     agent = _agent(world, table)
     agent.start()
@@ -179,7 +187,9 @@ def test_suite_round_trip_and_a_mission_runs(world, tmp_path):
     path = write_suite(rows, tmp_path / "suite.jsonl")
     back = read_suite(path)
     assert [r["id"] for r in back] == [r["id"] for r in rows] and back[0]["utterances"]
-    table = {"restore the power": [("goto", "fuse_box"), ("open", "fuse_box"), ("toggle", "lever"), ("close", "fuse_box")]}
+    table = {
+        "restore the power": [("goto", "fuse_box"), ("open", "fuse_box"), ("toggle", "lever"), ("close", "fuse_box")]
+    }
 
     def factory():
         return _agent(world, table, explore=False)

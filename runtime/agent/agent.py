@@ -469,7 +469,9 @@ class BeastAgent:
             turn.says.append(self.dialog.say("not_holding"))
             self._stop(clear=True)
         if a.action in ("open", "close") and self.belief.open.get(a.target) is (a.action == "open"):
-            turn.says.append(self.dialog.say("already_open" if a.action == "open" else "already_closed", object=a.target))
+            turn.says.append(
+                self.dialog.say("already_open" if a.action == "open" else "already_closed", object=a.target)
+            )
             return False
         return True
 
@@ -538,7 +540,9 @@ class BeastAgent:
         seen = self.history.pose_of(symbol) or (self.belief.seen[symbol].pose if symbol in self.belief.seen else None)
         if seen is not None and a.retries < int(self.cfg["max_recoveries"]) and _far(seen, here):
             a.retries += 1
-            self.queue.push_front([AgentAction("goto", VIEWPOINT, a.instruction, origin="history", meta={"pose": seen}), a])
+            self.queue.push_front(
+                [AgentAction("goto", VIEWPOINT, a.instruction, origin="history", meta={"pose": seen}), a]
+            )
             return None, "deferred"
         # never seen, or not where it was: ask to search (the paper's find)
         self.pending = {"type": "find", "action": a, "question": self.dialog.say("ask_find", object=symbol)}
@@ -568,7 +572,9 @@ class BeastAgent:
         out /= max(float(np.linalg.norm(out)), 1e-6)
         c = self.perception.cfg["camera"]
         drawer = fixture == "drawer"  # a drawer is looked into from above, a door from in front
-        eye = inside + np.array([out[0], out[1], 0.0]) * float(c["drawer_inspect_out" if drawer else "inspect_distance"])
+        eye = inside + np.array([out[0], out[1], 0.0]) * float(
+            c["drawer_inspect_out" if drawer else "inspect_distance"]
+        )
         eye[2] += float(c["drawer_inspect_above" if drawer else "inspect_above"])
         view = self.perception.render_at(self.perception.clamp_to_reach(eye), inside, f"inspect_{fixture}")
         movables = set(self.onto.kinds["movable"])

@@ -142,7 +142,9 @@ def demo(args: argparse.Namespace) -> None:
         except Exception:  # noqa: BLE001  (no ffmpeg plugin: a GIF instead)
             imageio.mimwrite(tmp / "demo.gif", video, duration=1 / int(cfg["fps"]))
             name = "demo.gif"
-    print(f"beast demo: {len(turns) - 1} utterances in {time.perf_counter() - t0:.1f} s; wrote {out / name} and {out / 'transcript.md'}")
+    print(
+        f"beast demo: {len(turns) - 1} utterances in {time.perf_counter() - t0:.1f} s; wrote {out / name} and {out / 'transcript.md'}"
+    )
 
 
 def _demo_scene(cfg: dict[str, Any], seed: int) -> Any:
@@ -168,7 +170,9 @@ def missions(args: argparse.Namespace) -> None:
         if args.per_type < 1:
             raise AgentInputError("--per-type must be at least 1")
         world = World(args.seed, fidelity=args.fidelity)
-        rows = make_suite(world, args.per_type, args.seed, progress=None if args.quiet else lambda m: print(m, file=sys.stderr))
+        rows = make_suite(
+            world, args.per_type, args.seed, progress=None if args.quiet else lambda m: print(m, file=sys.stderr)
+        )
         write_suite(rows, args.make_suite)
         print(f"beast missions: wrote {len(rows)} missions to {args.make_suite}")
         return

@@ -258,7 +258,7 @@ def read_suite(path: str | Path) -> list[dict[str, Any]]:
         if missing:
             raise SuiteError(f"{p} line {i}: missing {missing}; see `beast missions --help` for the format")
         if "scene" not in row and "scene_seed" not in row:
-            raise SuiteError(f"{p} line {i}: give a scene spec (\"scene\") or a seed (\"scene_seed\")")
+            raise SuiteError(f'{p} line {i}: give a scene spec ("scene") or a seed ("scene_seed")')
         if row["type"] not in MISSION_TYPES:
             raise SuiteError(f"{p} line {i}: unknown mission type {row['type']!r}; use one of {list(MISSION_TYPES)}")
         if not isinstance(row["utterances"], list) or not all(isinstance(u, str) for u in row["utterances"]):
@@ -348,7 +348,11 @@ def table4(summaries: list[dict[str, Any]], paper: dict[str, Any] | None = None)
     """Markdown in the layout of the paper's Table 4: success (%) per mission type, one column per run."""
     paper = paper or {}
     cols = [f"{s['backend']} / {s['fidelity']}" for s in summaries]
-    head = "| Mission type | paper name | " + " | ".join(cols) + (" | BEAST (paper) | VL w/ QA (paper) |" if paper else " |")
+    head = (
+        "| Mission type | paper name | "
+        + " | ".join(cols)
+        + (" | BEAST (paper) | VL w/ QA (paper) |" if paper else " |")
+    )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for t in MISSION_TYPES:
         cells = []
