@@ -4,7 +4,8 @@
 
 For each of N seeded scenes it runs one attempt of every skill in a setting where the skill is
 possible (it must succeed) or, where the scene makes it impossible (no power, a full
-receptacle, a blocked turn), checks that the status names the cause. It then times a
+receptacle, a blocked turn, an object thrown in the trash can, whose floor the arm does not
+reach), checks that the status names the cause. It then times a
 robosuite ``env.step`` without rendering against raw ``mujoco.mj_step`` for the same number of
 substeps, rendering per camera at 128 and 256 px, and the wall time per skill. Prints Markdown.
 """
@@ -91,7 +92,8 @@ def episode(world: World, t: Tally, rng: np.random.Generator) -> None:
         t.run(world, "goto", v)
         if loc is not None and loc[1] in world.env.fixtures and st.is_open(world, loc[1]) is False:
             t.run(world, "open", loc[1])
-        if t.run(world, "pickup", v):
+        in_bin = loc is not None and loc[1] == "trash_can"  # the bin's floor is below the arm's reach
+        if t.run(world, "pickup", v, "TargetOutOfRange" if in_bin else "ActionSuccessful"):
             t.run(world, "goto", "sink")
             t.run(world, "fill", "sink")
             t.run(world, "clean", "sink")

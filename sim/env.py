@@ -16,6 +16,7 @@ change milliseconds.
 from __future__ import annotations
 
 import math
+import xml.etree.ElementTree as ET
 from collections import OrderedDict
 from typing import Any
 
@@ -130,6 +131,10 @@ class BeastKitchen(ManipulationEnv):
             mujoco_objects=list(self.fixtures.values()) + list(self.movables.values()),
         )
         self._add_robot_camera()
+        # several contacts per convex pair: a thin plate on a box (a raised cabinet's floor) sinks
+        # into it with the single default contact; the ground plane hid that for floor fixtures
+        option = find_elements(self.model.root, tags="option", return_first=True)
+        ET.SubElement(option, "flag", multiccd="enable")
 
     def _add_robot_camera(self) -> None:
         rc = self.cfg["robot"]

@@ -205,11 +205,8 @@ def _container(symbol: str, dims: dict, rgba, *, base_h: float, door: bool, butt
     return Fixture(symbol, xml, (w, d, total_h), joints, pnames, ("inside", "handle"), body_geoms + ("door",))
 
 
-def _cabinet(symbol: str, dims: dict, rgba) -> Fixture:
-    return _container(symbol, dims, rgba, base_h=0.0, door=True)
-
-
-def _fridge(symbol: str, dims: dict, rgba) -> Fixture:
+def _door_box(symbol: str, dims: dict, rgba) -> Fixture:
+    """Cabinet and fridge: a box with one hinged door on a stand (raised into the arm's reach)."""
     return _container(symbol, dims, rgba, base_h=dims["base_height"], door=True)
 
 
@@ -461,10 +458,10 @@ _BUILDERS = {
     "table": _table,
     "counter": _counter,
     "shelf": _shelf,
-    "cabinet": _cabinet,
+    "cabinet": _door_box,
     "drawer": _drawer,
     "microwave": _device_with_panel,
-    "fridge": _fridge,
+    "fridge": _door_box,
     "sink": _sink,
     "time_machine": _device_with_panel,
     "color_changer": _color_changer,

@@ -195,6 +195,8 @@ class _Sampler:
             and (symbols is None or instance_symbol(o) in symbols)
             and (fits is None or _fits(w, o, fits))
             and (fits is None or st.location_of(w, o) != (relation_for(fits), fits))
+            # room for it there now (a capacity-one device is cleared by the expert first)
+            and (fits is None or fits in w.cfg["capacity"] or w.free_spot(fits, o) is not None)
         ]
         return out
 

@@ -5,12 +5,22 @@ affordance check and every precondition that produces an Arena status (each stat
 by its real cause, see :data:`STATUSES`). The motion itself goes through a :class:`Motion`
 backend, which is what a fidelity is:
 
-- ``fast`` (:class:`FastMotion`): the base is teleported through its joints, the arm held in
-  its carry pose, a grasped object follows the grip site kinematically (its collisions off),
-  doors and drawers are driven through their joints, each followed by a short physics settle.
+- ``fast`` (:class:`FastMotion`): the base is teleported through its joints; the arm is posed
+  kinematically by damped-least-squares IK (:mod:`sim.arm`) on the point each skill touches
+  (the object's grasp point, the spot above the placement, the handle followed along the door
+  arc or drawer slide, the button, lever or switch, a point over a pour/fill/clean target),
+  with the base allowed to roll along its heading where the arm alone falls short, then
+  returned to the carry pose; a grasped object follows the grip site (its collisions off);
+  doors and drawers are driven through their joints; each skill ends with a short physics
+  settle with the robot pinned in the carry pose. A reach that ends farther than
+  ``robot.ik.tolerance`` from its target is ``TargetOutOfRange`` and changes nothing. The
+  reaches of the last action are in ``World.reach_trace``; ``World.arm_observer`` sees each pose.
 - ``physics``: to plug in later, a :class:`Motion` that drives the robosuite controllers
   (base velocity, OSC arm, gripper) to the same targets. Until then its skills answer
   ``UnsupportedAction``.
+
+Closing a door first checks its swept arc (:func:`sim.state.door_blockers`): an object in the
+way gives ``TargetInaccessible`` ("something is blocking the cabinet door").
 
 ``skills_for(fidelity)`` returns ``{action: Skill}``; a skill is called as
 ``skill(world, target) -> (status, resolved_instance, message, observation_or_None)``.
@@ -26,6 +36,7 @@ import mujoco
 import numpy as np
 
 from sim import state as st
+from sim.arm import Reach
 from sim.objects import instance_symbol
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -58,8 +69,22 @@ class Failure(Exception):
 
 
 # -- motion backends -------------------------------------------------------------------------
+DOWN = np.array([0.0, 0.0, -1.0])  # the gripper's approach axis onto a surface
+
+
+def facing(world: World) -> np.ndarray:
+    """The approach axis into something in front of the robot (a handle, a button): its heading."""
+    _, _, yaw = world.base_pose()
+    return np.array([math.cos(yaw), math.sin(yaw), 0.0])
+
+
 class Motion(ABC):
-    """How a fidelity moves the robot and the world; skills call only these."""
+    """How a fidelity moves the robot and the world; skills call only these.
+
+    Every method that touches something takes the point or site it touches, so a backend can
+    send the gripper there; one that cannot reach it raises ``Failure("TargetOutOfRange")``
+    and leaves the world as it was.
+    """
 
     @abstractmethod
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None: ...
@@ -68,39 +93,165 @@ class Motion(ABC):
     def grasp(self, world: World, obj: str) -> None: ...
 
     @abstractmethod
+    def can_release(self, world: World, obj: str, pos: np.ndarray) -> bool:
+        """Whether ``release(world, obj, pos)`` would reach ``pos`` (lets ``place`` pick a reachable spot)."""
+
+    @abstractmethod
     def release(self, world: World, obj: str, pos: np.ndarray) -> None: ...
 
     @abstractmethod
-    def actuate(self, world: World, joint: str, value: float) -> None: ...
+    def actuate(self, world: World, joint: str, value: float, site: str) -> None:
+        """Drive ``joint`` to ``value`` with the gripper on ``site`` (a handle, the lever's tip)."""
 
     @abstractmethod
-    def press(self, world: World, joint: str, travel: float) -> None: ...
+    def press(self, world: World, joint: str, travel: float, site: str) -> None: ...
+
+    @abstractmethod
+    def reach(self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None) -> None:
+        """Send the gripper to ``point`` and back (a switch, a reach over a sink or a bowl)."""
 
 
 class FastMotion(Motion):
-    """Kinematic motion plus a short physics settle after each step."""
+    """Kinematic poses plus a short physics settle after each skill.
+
+    The base is teleported through its joints. A reach solves :class:`sim.arm.ArmIK` for the
+    torso, the arm and a roll of the base along its heading (within the free space around it),
+    poses the robot there kinematically, then returns the base, the torso and the arm to the
+    carry pose; the settle runs with the robot pinned in that pose (``World.hold_robot``), never
+    with the arm out among the objects. A grasped object follows the grip site (its collisions
+    off); doors and drawers are driven through their joints while the gripper follows the
+    handle over a few waypoints, as far as it can reach.
+    """
 
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
         world.set_base_pose(*pose)
         world.settle()
 
+    # reaching ----------------------------------------------------------------------------------
+    def _solve(self, world: World, point: np.ndarray, axis: np.ndarray | None, label: str) -> Reach:
+        """Pose the robot for ``point``; the pose is kept (and recorded) only if it is reached."""
+        q0 = world.d.qpos[world._robot_qadr].copy()
+        r = world.arm.solve(point, axis, roll=world.base_roll_range(), label=label)
+        world.reach_trace.append(r)
+        if r.ok(world.arm.tolerance):
+            world.hold_robot()
+            if world.arm_observer is not None:
+                world.arm_observer(world, r)
+        else:
+            world.d.qpos[world._robot_qadr] = q0
+            mujoco.mj_kinematics(world.m, world.d)
+        return r
+
+    def _strict(self, world: World, point: np.ndarray, axis: np.ndarray | None, label: str) -> Reach:
+        home = world.base_pose()
+        r = self._solve(world, point, axis, label)
+        if not r.ok(world.arm.tolerance):
+            self._home(world, home)
+            raise Failure("TargetOutOfRange", f"the arm cannot reach {label} ({r.residual:.2f} m short)")
+        return r
+
+    @staticmethod
+    def _home(world: World, pose: tuple[float, float, float]) -> None:
+        world.set_base_pose(*pose)
+        world.carry_arm()
+
+    @staticmethod
+    def _grip_for(world: World, obj: str, pos: np.ndarray) -> np.ndarray:
+        """Where the grip site must be for the held ``obj`` to sit at ``pos`` (``World._carry_pose`` inverted)."""
+        return (
+            pos - np.asarray(world.cfg["robot"]["carry_offset"]) - np.array([0, 0, st.object_extent(world, obj).bottom])
+        )
+
+    def reach(self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None) -> None:
+        home = world.base_pose()
+        self._strict(world, point, axis, label)
+        self._home(world, home)
+
+    # grasping ----------------------------------------------------------------------------------
     def grasp(self, world: World, obj: str) -> None:
+        home = world.base_pose()
+        world.set_gripper(closed=False)
+        centre = st.object_pos(world, obj)
+        if not self._solve(world, centre, DOWN, obj).ok(world.arm.tolerance):
+            # a long or wide object is taken by its end or rim nearest the robot
+            toward = np.array([home[0], home[1], centre[2]]) - centre
+            toward *= 0.6 * st.object_extent(world, obj).radius / max(float(np.linalg.norm(toward)), 1e-6)
+            self._strict(world, centre + toward, DOWN, obj)
         world.held = obj
         world._enable(obj, True)
         for g in world.contact_geoms[obj]:  # carried objects pass through the world
             world.m.geom_contype[g] = world.m.geom_conaffinity[g] = 0
         world.set_gripper(closed=True)
+        self._home(world, home)
         world.settle()
+
+    def _release_points(self, world: World, obj: str, pos: np.ndarray) -> list[np.ndarray]:
+        """Where the gripper may let go: just above the spot, else (an open bin) from the region's top."""
+        lift = float(world.cfg["robot"]["ik"]["place_lift"])
+        out = [self._grip_for(world, obj, pos + np.array([0.0, 0.0, lift]))]
+        for name in world.env.fixtures:
+            reg = st.fixture_region(world, name)
+            if name not in st.CONTAINERS and reg is not None and reg.contains(pos, margin=0.01):
+                top = pos.copy()
+                top[2] = max(pos[2] + lift, reg.centre[2] + reg.half[2])
+                out.append(self._grip_for(world, obj, top))
+        return out
+
+    def can_release(self, world: World, obj: str, pos: np.ndarray) -> bool:
+        q0 = world.d.qpos[world._robot_qadr].copy()
+        roll = world.base_roll_range()
+        ok = False
+        for point in self._release_points(world, obj, pos):
+            ok = world.arm.solve(point, DOWN, roll=roll).ok(world.arm.tolerance)
+            world.d.qpos[world._robot_qadr] = q0
+            if ok:
+                break
+        mujoco.mj_kinematics(world.m, world.d)
+        return ok
 
     def release(self, world: World, obj: str, pos: np.ndarray) -> None:
-        _, _, yaw = world.base_pose()
+        home = world.base_pose()
+        points = self._release_points(world, obj, pos)
+        for i, point in enumerate(points):
+            if i == len(points) - 1:
+                self._strict(world, point, DOWN, f"the spot for {obj}")
+            elif self._solve(world, point, DOWN, f"the spot for {obj}").ok(world.arm.tolerance):
+                break
         world.held = None
         world._enable(obj, True)
-        world.set_object_pose(obj, pos, np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]))
+        world.set_object_pose(obj, pos, np.array([math.cos(home[2] / 2), 0.0, 0.0, math.sin(home[2] / 2)]))
         world.set_gripper(closed=False)
+        self._home(world, home)
         world.settle()
 
-    def actuate(self, world: World, joint: str, value: float) -> None:
+    # articulations -----------------------------------------------------------------------------
+    def actuate(self, world: World, joint: str, value: float, site: str) -> None:
+        """Follow ``site`` from the joint's value now to ``value``: the gripper holds it wherever it reaches."""
+        m, d = world.m, world.d
+        home = world.base_pose()
+        start = float(d.joint(joint).qpos[0])
+        sid = m.site(site).id
+        n = int(world.cfg["robot"]["ik"]["follow_waypoints"])
+        held = []
+        for k, v in enumerate(np.linspace(start, value, n + 1)):
+            world.set_joint(joint, float(v), pin=False)
+            mujoco.mj_kinematics(m, d)
+            if any(held) and not held[-1]:  # let go once the handle has left the reach
+                break
+            r = self._solve(world, d.site_xpos[sid].copy(), facing(world), f"{site} ({k}/{n})")
+            held.append(r.ok(world.arm.tolerance))
+        if not any(held):
+            world.set_joint(joint, start)
+            self._home(world, home)
+            raise Failure("TargetOutOfRange", f"the arm cannot reach {site} along its path")
+        world.set_joint(joint, start, pin=False)
+        mujoco.mj_kinematics(m, d)
+        self._drive_joint(world, joint, value)
+        self._home(world, home)
+        world.settle()
+
+    @staticmethod
+    def _drive_joint(world: World, joint: str, value: float) -> None:
         tray = world.m.joint(joint).bodyid
         riders = []
         if world.m.jnt_type[world.m.joint(joint).id] == mujoco.mjtJoint.mjJNT_SLIDE:
@@ -114,9 +265,11 @@ class FastMotion(Motion):
             world.set_object_pose(
                 obj, st.object_pos(world, obj) + delta, world.d.xquat[world.env.movable_body_ids[obj]]
             )
-        world.settle()
 
-    def press(self, world: World, joint: str, travel: float) -> None:
+    def press(self, world: World, joint: str, travel: float, site: str) -> None:
+        home = world.base_pose()
+        self._strict(world, world.d.site(site).xpos.copy(), facing(world), site)
+        self._home(world, home)
         world.set_joint(joint, travel)
         world.settle(world.cfg["physics"]["settle_steps"] // 3)
         world.release_joint(joint)
@@ -127,10 +280,10 @@ class FastMotion(Motion):
 class PhysicsMotion(Motion):
     """Placeholder for controller-driven motion; every call says it is not implemented yet."""
 
-    def _todo(self, *_: Any) -> None:
+    def _todo(self, *_: Any) -> Any:
         raise Failure("UnsupportedAction", "the physics fidelity is not implemented yet; use fidelity='fast'")
 
-    drive_to = grasp = release = actuate = press = _todo  # type: ignore[assignment]
+    drive_to = grasp = can_release = release = actuate = press = reach = _todo  # type: ignore[assignment]
 
 
 # -- skills ----------------------------------------------------------------------------------
@@ -286,7 +439,9 @@ class Place(Skill):
         cap = world.cfg["capacity"].get(instance_symbol(target))
         if cap is not None and len(st.contents(world, target)) >= cap:
             raise Failure("ReceptacleIsFull", f"the {target} already holds {cap} object(s)")
-        spot = world.free_spot(target, held)
+        spot = world.free_spot(target, held, accept=lambda p: self.motion.can_release(world, held, p))
+        if spot is None:  # no free spot at all, or none the arm reaches (release then says so)
+            spot = world.free_spot(target, held)
         if spot is None:
             raise Failure("ReceptacleIsFull", f"no free spot for {held} in/on the {target}")
         self.motion.release(world, held, spot)
@@ -306,7 +461,9 @@ class _OpenClose(Skill):
         fx = world.env.fixtures[target]
         local = "door_hinge" if "door_hinge" in fx.joint_specs_local else "tray_slide"
         spec = fx.joint_specs_local[local]
-        self.motion.actuate(world, fx.name_of(local), spec.open if self.opening else spec.closed)
+        if not self.opening and local == "door_hinge" and st.door_blockers(world, target, closing=True):
+            raise Failure("TargetInaccessible", f"something is blocking the {target} door")
+        self.motion.actuate(world, fx.name_of(local), spec.open if self.opening else spec.closed, fx.name_of("handle"))
         if not self.opening and target == "fridge":
             st.chill_contents(world)
         return f"{target} {'open' if self.opening else 'closed'}", None
@@ -342,24 +499,28 @@ class Toggle(Skill):
             fx = world.env.fixtures["fuse_box"]
             spec = fx.joint_specs_local["lever_hinge"]
             value = spec.closed if st.is_powered(world) else spec.open
-            self.motion.actuate(world, fx.name_of("lever_hinge"), value)
+            self.motion.actuate(world, fx.name_of("lever_hinge"), value, fx.name_of("lever_site"))
             chilled = st.chill_contents(world)
             return f"power {'on' if st.is_powered(world) else 'off'}" + (
                 f"; chilled {chilled}" if chilled else ""
             ), None
         if target.startswith("button_"):
             fx = world.env.fixtures["color_changer"]
-            self.motion.press(world, fx.name_of(f"{target}_press"), fx.joint_specs_local[f"{target}_press"].open)
+            joint = f"{target}_press"
+            self.motion.press(world, fx.name_of(joint), fx.joint_specs_local[joint].open, fx.name_of(f"{target}_site"))
             colour = target.removeprefix("button_")
             changed = st.recolour_contents(world, colour)
             return f"recoloured {changed} {colour}", None
         if target in ("microwave", "time_machine"):
             fx = world.env.fixtures[target]
             st.set_display(world, target, True)
-            self.motion.press(world, fx.name_of("start_press"), fx.joint_specs_local["start_press"].open)
+            spec = fx.joint_specs_local["start_press"]
+            self.motion.press(world, fx.name_of("start_press"), spec.open, fx.name_of("start_site"))
             changed = st.run_device(world, target)
             st.set_display(world, target, False)
             return f"{target} ran" + (f" on {changed}" if changed else " empty or open"), None
+        if target in ("lamp", "sink"):  # their switch: the lamp's pole, the tap
+            self.motion.reach(world, world.target_point(target), f"the {target}'s switch", facing(world))
         if target == "lamp":
             st.set_lamp(world, not st.lamp_on(world))
             world.settle()
@@ -384,6 +545,7 @@ class Pour(Skill):
         if instance_symbol(held) not in world.onto.group("liquid_container"):
             raise Failure("InvalidCommand", f"{held} cannot hold liquid to pour")
         self.need_reach(world, target)
+        self.motion.reach(world, world.hover_point(target), f"over the {target}", DOWN)
         poured = world.devices.has(held, "filled")
         world.devices.set(held, "filled", False)
         if poured and instance_symbol(target) in world.onto.group("liquid_container"):
@@ -400,6 +562,7 @@ class Fill(Skill):
         if instance_symbol(held) not in world.onto.group("liquid_container"):
             raise Failure("InvalidCommand", f"{held} cannot be filled with water")
         self.need_reach(world, target)
+        self.motion.reach(world, world.hover_point(target), f"over the {target}", DOWN)
         st.set_water(world, True)
         world.settle()
         world.devices.set(held, "filled")
@@ -413,6 +576,7 @@ class Clean(Skill):
     def run(self, world: World, target: str) -> tuple[str, Any]:
         held = self.need_held(world)
         self.need_reach(world, target)
+        self.motion.reach(world, world.hover_point(target), f"over the {target}", DOWN)
         st.set_water(world, True)
         world.settle()
         world.devices.set(held, "dirty", False)

@@ -117,6 +117,75 @@ def is_open(world: World, fixture: str) -> bool | None:
     return None
 
 
+def _object_samples(world: World, obj: str) -> np.ndarray:
+    """Points on an object's bounding cylinder: centre line and a ring of 8, at bottom, middle, top."""
+    p = object_pos(world, obj)
+    e = object_extent(world, obj)
+    ring = [np.zeros(2)] + [e.radius * np.array([np.cos(a), np.sin(a)]) for a in np.linspace(0, 2 * np.pi, 8, False)]
+    out = []
+    for dz in (e.bottom + 0.005, (e.bottom + e.top) / 2, e.top - 0.005):
+        for r in ring:
+            out.append([p[0] + r[0], p[1] + r[1], p[2] + dz])
+    return np.array(out)
+
+
+def door_blockers(world: World, fixture: str, closing: bool = False) -> list[str]:
+    """Movable objects in the volume a fixture's door sweeps (ground truth from the door geom).
+
+    Opening: the arc from closed to fully open, checked while the door is closed. Closing: the
+    arc from the door's angle now back to closed (an object left in the doorway, or sticking out
+    of the container across the door plane). The held object never blocks.
+    """
+    fx = world.env.fixtures[fixture]
+    if "door_hinge" not in fx.joint_specs_local or bool(is_open(world, fixture)) != closing:
+        return []
+    m, d = world.m, world.d
+    R = d.xmat[world.env.fixture_body_ids[fixture]].reshape(3, 3)
+    normal, along = R[:, 0], R[:, 1]  # the closed door's outward normal and its line from the hinge
+    spec = fx.joint_specs_local["door_hinge"]
+    q = float(d.joint(fx.name_of("door_hinge")).qpos[0])
+    angle = abs((q if closing else spec.open) - spec.closed)
+    hinge = d.xpos[m.body(fx.name_of("door")).id]
+    gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, fx.name_of("door"))
+    half = m.geom_size[gid]
+    width, z0, z1 = 2 * half[1], d.geom_xpos[gid][2] - half[2], d.geom_xpos[gid][2] + half[2]
+    out = []
+    for obj in sorted(world.active):
+        if obj == world.held:
+            continue
+        v = _object_samples(world, obj) - hinge
+        a, b = v @ normal, v @ along
+        ang = np.arctan2(a, b)
+        hit = (a >= 0) & (np.hypot(a, b) <= width) & (ang >= 0) & (ang <= angle)
+        hit &= (v[:, 2] + hinge[2] >= z0) & (v[:, 2] + hinge[2] <= z1)
+        if hit.any():
+            out.append(obj)
+    return out
+
+
+def drawer_blockers(world: World, fixture: str) -> list[str]:
+    """Movable objects in a closed drawer's pull path (in front of its face, as far as it travels)."""
+    fx = world.env.fixtures[fixture]
+    if "tray_slide" not in fx.joint_specs_local or is_open(world, fixture):
+        return []
+    m, d = world.m, world.d
+    R = d.xmat[world.env.fixture_body_ids[fixture]].reshape(3, 3)
+    normal, lateral = R[:, 0], R[:, 1]
+    gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, fx.name_of("tray_front"))
+    half = m.geom_size[gid]
+    face = d.geom_xpos[gid] + normal * half[0]
+    travel = fx.joint_specs_local["tray_slide"].open
+    out = []
+    for obj in sorted(world.active):
+        if obj == world.held:
+            continue
+        v = _object_samples(world, obj) - face
+        a, b, z = v @ normal, v @ lateral, v[:, 2]
+        if ((a >= 0) & (a <= travel + 0.03) & (np.abs(b) <= half[1]) & (np.abs(z) <= half[2])).any():
+            out.append(obj)
+    return out
+
+
 def is_powered(world: World) -> bool:
     fx = world.env.fixtures.get("fuse_box")
     if fx is None:

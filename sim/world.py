@@ -13,6 +13,10 @@ image, resolved with the Arena policy: the ground-truth instance with the highes
 camera's instance segmentation. A batch stops at the first action that does not succeed
 (Arena behaviour); the results list has one entry per executed action.
 
+In ``fast`` fidelity the robot is posed, not controlled: the base teleports, the arm reaches
+each skill's target by IK (:mod:`sim.arm`, see :mod:`sim.skills`) and goes back to a carry pose
+tucked out of the head camera's view; ``settle`` then runs physics with the robot pinned there.
+
 The compiled robosuite env is cached per (fixtures, pool), so ``World(...)`` and
 ``reset(seed)`` after the first build only re-place things (milliseconds, not the ~8 s build).
 """
@@ -21,6 +25,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,14 +34,13 @@ import mujoco
 import numpy as np
 
 from sim import state as st
+from sim.arm import BASE_JOINTS, GRIP_SITE, TORSO_JOINT, ArmIK, Reach
 from sim.camera import CameraRenderer, Frame
 from sim.objects import instance_symbol
 from sim.ontology import default_ontology
 from sim.scene import SceneError, SceneGeometry, SceneSpec, load_scene_config, sample_scene
 
-GRIP_SITE = "gripper0_right_grip_site"
 BASE_BODY = "mobilebase0_base"
-BASE_JOINTS = ("mobilebase0_joint_mobile_forward", "mobilebase0_joint_mobile_side", "mobilebase0_joint_mobile_yaw")
 
 _ENVS: dict[tuple, Any] = {}
 
@@ -110,6 +114,8 @@ class World:
         self._renderers: dict[int, CameraRenderer] = {}
         self.render_every_action = False
         self.frames: list[np.ndarray] | None = None  # set to [] to record an RGB frame after every action
+        self.reach_trace: list[Reach] = []  # the arm's reaches during the last action, in order
+        self.arm_observer: Callable[[World, Reach], None] | None = None  # called at every reached pose
         if scene is None:
             scene = seed if seed is not None else 0
         self.reset(scene)
@@ -146,6 +152,8 @@ class World:
         self._robot_qadr = np.array([m.jnt_qposadr[j] for j in robot_joints])
         self._robot_dadr = np.array([m.jnt_dofadr[j] for j in robot_joints])
         self._arm_qadr = [m.jnt_qposadr[m.joint(f"robot0_joint{i}").id] for i in range(1, 8)]
+        self._torso_qadr = m.jnt_qposadr[m.joint(TORSO_JOINT).id]
+        self.arm = ArmIK(m, self.d, self.cfg["robot"]["ik"])
         self._finger_qadr = [m.jnt_qposadr[m.joint(f"gripper0_right_finger_joint{i}").id] for i in (1, 2)]
         self._base_bid = m.body(BASE_BODY).id
         for i in range(m.nsite):  # robosuite's grip-axis marker would draw a line through every view
@@ -277,13 +285,8 @@ class World:
                 self.set_joint(fx.name_of(local), value)
         # robot
         self.set_base_pose(*self.cfg["robot"]["start"])
-        carry = self.cfg["robot"].get("arm_carry_qpos") or list(self.env.robots[0].init_qpos)
-        self._robot_target = d.qpos[self._robot_qadr].copy()
-        for adr, q in zip(self._arm_qadr, carry, strict=True):
-            d.qpos[adr] = q
-        for adr in self._finger_qadr:
-            d.qpos[adr] = self.cfg["robot"]["gripper_open"] * (1 if adr == self._finger_qadr[0] else -1)
-        self._robot_target = d.qpos[self._robot_qadr].copy()
+        self.set_gripper(closed=False)
+        self.carry_arm()
         mujoco.mj_forward(m, d)
         # movables: park all, then place the scene's in support order
         self.active: set[str] = set()
@@ -384,7 +387,36 @@ class World:
         q = self.cfg["robot"]["gripper_closed" if closed else "gripper_open"]
         self.d.qpos[self._finger_qadr[0]] = q
         self.d.qpos[self._finger_qadr[1]] = -q
+        self.hold_robot()
+
+    def carry_arm(self) -> None:
+        """The torso down and the arm in its carry pose (tucked out of the head camera's view)."""
+        self.d.qpos[self._torso_qadr] = 0.0
+        self.d.qpos[self._arm_qadr] = self.cfg["robot"]["arm_carry_qpos"]
+        mujoco.mj_kinematics(self.m, self.d)
+        self.hold_robot()
+
+    def hold_robot(self) -> None:
+        """Pin the robot where its joints are now: ``settle`` holds it there kinematically."""
         self._robot_target = self.d.qpos[self._robot_qadr].copy()
+        if self.held is not None:
+            self.set_object_pose(self.held, self._carry_pose())
+
+    def base_roll_range(self) -> tuple[float, float]:
+        """How far (m) the base can roll back and forth along its heading without hitting anything."""
+        x, y, yaw = self.base_pose()
+        limit = float(self.cfg["robot"]["ik"]["base_roll"])
+        now = self.base_collides(x, y, yaw)  # goto may leave the footprint touching a fixture: not worse
+        out = []
+        for sign in (-1.0, 1.0):
+            free = 0.0
+            for s in np.linspace(0.025, limit, 14):
+                hit = self.base_collides(x + sign * s * math.cos(yaw), y + sign * s * math.sin(yaw), yaw)
+                if hit is not None and hit != now:
+                    break
+                free = float(s)
+            out.append(sign * free)
+        return out[0], out[1]
 
     def _carry_pose(self) -> np.ndarray:
         grip = self.d.site(GRIP_SITE).xpos
@@ -417,15 +449,21 @@ class World:
 
     # -- geometry helpers for skills -------------------------------------------------------
     def free_spot(
-        self, receptacle: str, obj: str, xy: list[float] | None = None, rng: np.random.Generator | None = None
+        self,
+        receptacle: str,
+        obj: str,
+        xy: list[float] | None = None,
+        rng: np.random.Generator | None = None,
+        accept: Callable[[np.ndarray], bool] | None = None,
     ):
-        """A collision-free resting position for ``obj`` on/in ``receptacle``, or None."""
+        """A collision-free resting position for ``obj`` on/in ``receptacle`` (one ``accept`` likes), or None."""
         e = st.object_extent(self, obj)
         sym = instance_symbol(receptacle)
         if sym in ("bowl", "plate"):
             q, eq = st.object_pos(self, receptacle), st.object_extent(self, receptacle)
             floor = q[2] + eq.bottom + (eq.height if sym == "plate" else self.cfg["objects"]["bowl"]["t"])
-            return np.array([q[0], q[1], floor - e.bottom + 0.003])
+            spot = np.array([q[0], q[1], floor - e.bottom + 0.003])
+            return spot if accept is None or accept(spot) else None
         reg = st.fixture_region(self, receptacle)
         if reg is None:
             return None
@@ -448,8 +486,9 @@ class World:
             tries = tries[:1]
         for t in tries:
             if all(np.linalg.norm(t - q) >= e.radius + r + margin for q, r in others):
-                local = np.array([t[0], t[1], -reg.half[2] - e.bottom + 0.003])
-                return reg.to_world(local)
+                spot = reg.to_world(np.array([t[0], t[1], -reg.half[2] - e.bottom + 0.003]))
+                if accept is None or accept(spot):
+                    return spot
         return None
 
     def target_point(self, instance: str) -> np.ndarray:
@@ -466,6 +505,16 @@ class World:
                 if sid >= 0:
                     return self.d.site_xpos[sid].copy()
         return self.d.xpos[self.env.fixture_body_ids[instance]].copy()
+
+    def hover_point(self, instance: str) -> np.ndarray:
+        """A point over ``instance`` for a reach that pours, fills or cleans above it."""
+        hover = float(self.cfg["robot"]["ik"]["hover"])
+        if instance in self.env.movables:
+            return st.object_pos(self, instance) + np.array([0.0, 0.0, st.object_extent(self, instance).top + hover])
+        reg = st.fixture_region(self, instance)
+        if reg is not None:
+            return reg.centre + np.array([0.0, 0.0, reg.half[2]])
+        return self.target_point(instance) + np.array([0.0, 0.0, hover])
 
     def distance_to(self, instance: str) -> float:
         x, y, _ = self.base_pose()
@@ -625,6 +674,7 @@ class World:
         for action, target in batch:
             t0 = time.perf_counter()
             label = "<mask>" if isinstance(target, np.ndarray) else str(target)
+            self.reach_trace = []
             skill = self.skills.get(action)
             if skill is None:
                 res = StepResult(action, label, None, "UnsupportedAction", f"unknown action {action!r}")
@@ -645,6 +695,25 @@ class World:
         if results and results[-1].observation is None:
             results[-1].observation = self.observe()
         return results
+
+    def goto_viewpoint(self, pose: tuple[float, float, float]) -> StepResult:
+        """Drive to a static viewpoint (a pose, as Arena's viewpoint navigation): the find behaviour and
+        "go back to the X" use it. ``goto previous`` afterwards returns to where the robot was."""
+        t0 = time.perf_counter()
+        x, y, yaw = (float(v) for v in pose)
+        hit = self.base_collides(x, y, yaw)
+        if hit == "wall":
+            res = StepResult("goto", "<viewpoint>", None, "UnsupportedNavigation", "the viewpoint is outside the room")
+        else:
+            self.previous = self.base_pose()
+            self.skills["goto"].motion.drive_to(self, (x, y, yaw))
+            res = StepResult("goto", "<viewpoint>", None, "ActionSuccessful", "at the viewpoint")
+        res.robot_pose, res.held = self.base_pose(), self.held
+        if self.frames is not None:
+            self.frames.append(self.render(size=self.camera_size).rgb)
+        res.observation = self.observe()
+        res.seconds = time.perf_counter() - t0
+        return res
 
     def predicates(self) -> list[st.Predicate]:
         return st.predicates(self)

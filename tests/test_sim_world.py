@@ -314,3 +314,83 @@ def test_physics_fidelity_is_pluggable_but_unsupported(world):
     assert set(skills) == set(default_ontology().actions)
     status, _, _, _ = skills["goto"](world, "table")
     assert status == "UnsupportedAction"
+
+
+def _arm(world):
+    return world.d.qpos[world._arm_qadr].copy()
+
+
+def test_pickup_and_open_move_the_arm_and_return_to_carry(world):
+    world.reset(world.spec_path)
+    carry = np.asarray(world.cfg["robot"]["arm_carry_qpos"])
+    tol = world.arm.tolerance
+    for action, target in [("goto", "fridge"), ("open", "fridge"), ("pickup", "milk")]:
+        poses: list = []
+        world.arm_observer = lambda w, r, poses=poses: poses.append((_arm(w), w.arm.grip(), r.target))
+        base = world.base_pose()
+        r = world.execute([(action, target)])[0]
+        world.arm_observer = None
+        assert r.success, (action, r.message)
+        if action == "goto":
+            assert not world.reach_trace
+            continue
+        assert poses and world.reach_trace[0].residual <= tol
+        assert all(np.abs(q - carry).max() > 0.05 for q, _, _ in poses)  # the arm moved out of carry
+        assert all(np.linalg.norm(grip - goal) <= tol for _, grip, goal in poses)  # and the grip got there
+        assert np.allclose(_arm(world), carry) and world.d.qpos[world._torso_qadr] == 0.0
+        assert np.allclose(world.base_pose(), base, atol=1e-6)  # a base roll during a reach rolls back
+    assert world.reach_trace[0].label == "milk" and world.held == "milk"
+    assert ("holding", "milk") in world.predicates()
+
+
+def test_door_is_followed_along_its_arc(world):
+    world.reset(world.spec_path)
+    world.execute([("goto", "fridge")])
+    r = world.execute([("open", "fridge")])[0]
+    assert r.success and len(world.reach_trace) >= 2
+    held = [t for t in world.reach_trace if t.ok(world.arm.tolerance)]
+    assert len({tuple(np.round(t.target, 3)) for t in held}) >= 2  # the handle moved and the gripper kept it
+
+
+def test_unreachable_reach_is_target_out_of_range(world):
+    world.reset(world.spec_path)
+    out = world.execute([("goto", "counter"), ("pickup", "bread"), ("goto", "trash_can"), ("place", "trash_can")])
+    assert all(r.success for r in out), [r.message for r in out]
+    r = world.execute([("pickup", "bread")])[0]  # on the bin's floor, below the arm's reach
+    assert r.status == "TargetOutOfRange" and "cannot reach" in r.message
+    assert world.held is None and world.reach_trace[-1].residual > world.arm.tolerance
+    assert np.allclose(_arm(world), world.cfg["robot"]["arm_carry_qpos"])
+    assert ("on", "bread", "trash_can") in world.predicates()
+
+
+def test_close_is_blocked_by_an_object_in_the_door_arc(world):
+    import mujoco
+
+    from sim import state as st
+
+    world.reset(world.spec_path)
+    world.execute([("goto", "counter"), ("pickup", "bread"), ("goto", "cabinet"), ("open", "cabinet")])
+    world.execute([("place", "cabinet")])
+    fx = world.env.fixtures["cabinet"]
+    R = world.d.xmat[world.env.fixture_body_ids["cabinet"]].reshape(3, 3)
+    inside = st.fixture_region(world, "cabinet")
+    front = inside.centre + R[:, 0] * (fx.size[1] / 2 - 0.01)  # across the door plane
+    front[2] = st.object_pos(world, "bread")[2]
+    world.set_object_pose("bread", front)
+    mujoco.mj_forward(world.m, world.d)
+    assert st.door_blockers(world, "cabinet", closing=True) == ["bread"]
+    r = world.execute([("close", "cabinet")])[0]
+    assert (r.status, r.message) == ("TargetInaccessible", "something is blocking the cabinet door")
+    assert ("open", "cabinet") in world.predicates()
+    world.set_object_pose("bread", inside.centre - np.array([0, 0, inside.half[2] - 0.05]))
+    world.settle()
+    assert world.execute([("close", "cabinet")])[0].success
+
+
+def test_arm_stays_out_of_the_head_camera(world):
+    world.reset(world.spec_path)
+    world.execute([("goto", "table")])
+    frame = world.render(size=64)
+    m = world.m
+    robot = {g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith(("robot0_", "gripper0_"))}
+    assert not robot & set(np.unique(frame.geom_ids).tolist())

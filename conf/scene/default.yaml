@@ -18,7 +18,19 @@ robot:
   move_step: 0.5          # metres per move forward/backward
   footprint_radius: 0.35  # base clearance used by move/goto collision checks
   carry_offset: [0.0, 0.0, -0.06]  # held object's centre relative to the grip site
-  arm_carry_qpos: [0.0, -0.3, 0.0, -2.2, 0.0, 1.95, 0.785]
+  arm_carry_qpos: [0.0, -0.6, 0.0, -2.6, 0.0, 2.0, 0.785]  # tucked behind the head camera's view
+  ik:                     # fast fidelity's kinematic reaches (sim.arm.ArmIK)
+    tolerance: 0.02       # m; a reach that ends farther from its target is TargetOutOfRange
+    damping: 0.05         # damped least squares lambda
+    max_step: 0.25        # largest joint change per iteration (rad, m)
+    axis_weight: 0.3      # pull of the gripper's approach axis (down / forward) against position
+    axis_iterations: 40
+    iterations: 150       # position-only iterations after the axis phase
+    base_weight: 0.4      # the base roll counts less, so the arm reaches first
+    base_roll: 0.35       # m the base may roll along its heading to extend a reach (it rolls back)
+    follow_waypoints: 4   # handle poses the gripper follows along a door arc or drawer slide
+    place_lift: 0.03      # m above the placement spot where the gripper lets go
+    hover: 0.12           # m above a pour / fill / clean target for the reach over it
   gripper_open: 0.04
   gripper_closed: 0.0
 
@@ -54,7 +66,7 @@ fixtures:
   table: {width: 0.9, depth: 0.6, height: 0.75, wall: 0.04, surface_height: 0.2}
   counter: {width: 0.9, depth: 0.6, height: 0.9, surface_height: 0.2}
   shelf: {width: 0.8, depth: 0.35, height: 1.2, wall: 0.03, shelf_height: 0.8, surface_height: 0.2}
-  cabinet: {width: 0.6, depth: 0.5, height: 0.8, wall: 0.03, open_angle: 1.6, door_damping: 2.0}
+  cabinet: {width: 0.6, depth: 0.5, height: 0.8, wall: 0.03, base_height: 0.4, open_angle: 1.6, door_damping: 2.0}
   drawer: {width: 0.6, depth: 0.5, height: 0.8, wall: 0.02, drawer_height: 0.18, travel: 0.32}
   microwave: {width: 0.42, depth: 0.4, height: 0.28, wall: 0.02, base_height: 0.8, panel: 0.14,
               open_angle: 1.6, button_radius: 0.02, button_travel: 0.01, door_damping: 1.0}
