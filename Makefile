@@ -1,5 +1,5 @@
 # make setup  - create .venv and install the pinned stack (idempotent, fast when present)
-# make demo   - set-up, then the main job at its default scale
+# make demo   - set-up, then the main job at its default scale, ending with the agent's scripted demo
 # make test   - set-up, then the whole test suite
 PYTHON_BOOT ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
@@ -28,6 +28,7 @@ $(STAMP): requirements.txt requirements-nodeps.txt pyproject.toml scripts/setup_
 
 demo: setup
 	$(VENV)/bin/beast-pipeline
+	$(VENV)/bin/beast demo --out artifacts/demo
 
 test: setup
 	$(PY) -m pytest -q tests
