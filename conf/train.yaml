@@ -24,3 +24,4 @@ progress: true
 resume: true
 package: true                  # package the result as the runtime bundle that `beast parse` loads
 runtime_dir: ${paths.runtime}
+vision_runtime_dir: ${paths.artifacts}/runtime_vision   # included in the bundle as vision/ when present

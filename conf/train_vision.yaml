@@ -17,6 +17,7 @@ data_dir: ${paths.data}/vision
 out_dir: ${paths.artifacts}/checkpoints/vision
 state_dir: ${out_dir}_state
 runtime_dir: ${paths.artifacts}/runtime_vision   # the runtime copy (weights + class list) grounding loads
+bundle_dir: ${paths.runtime}   # the runtime bundle, when it exists, gets the weights too (vision/)
 package: true
 progress: true
 resume: true

@@ -88,6 +88,10 @@ def _train_cfg(root, tmp_path, **trainer):
 
 
 def test_training_writes_a_checkpoint_and_resumes(dataset, tmp_path):
+    _train_and_package(dataset, tmp_path)
+
+
+def _train_and_package(dataset, tmp_path):
     from train.vision.configuration_maskrcnn import ClassListMismatch
     from train.vision.modeling_maskrcnn import VisionModel
     from train.vision.training import package_vision, train_vision
@@ -108,6 +112,27 @@ def test_training_writes_a_checkpoint_and_resumes(dataset, tmp_path):
         model.predict(np.zeros((64, 64), np.uint8))
     rt = package_vision(model_dir, tmp_path / "runtime")
     assert (rt / "manifest.json").is_file() and (rt / "model.safetensors").is_file()
+    return rt
+
+
+def test_vision_weights_go_into_the_runtime_bundle(dataset, tmp_path, tiny_bundle):
+    import shutil
+
+    from train.bundle import BundleError, add_vision, load_bundle, verify_bundle
+
+    rt = _train_and_package(dataset, tmp_path)
+    bundle = shutil.copytree(tiny_bundle, tmp_path / "bundle")
+    assert load_bundle(bundle, load_encoder=False).vision_dir is None
+    add_vision(bundle, rt)
+    files = verify_bundle(bundle)["files"]
+    assert "vision/model.safetensors" in files and "predictor/model.safetensors" in files
+    loaded = load_bundle(bundle, load_encoder=False)
+    assert loaded.vision_dir == bundle / "vision"
+    (bundle / "vision" / "model.safetensors").write_bytes(b"damaged")
+    with pytest.raises(BundleError, match="corrupt"):
+        verify_bundle(bundle)
+    with pytest.raises(BundleError, match="beast-train-vision"):
+        add_vision(tiny_bundle, tmp_path / "nothing")
 
 
 # -- metrics on hand-made masks ---------------------------------------------------------------------

@@ -4,6 +4,8 @@
     ontology/*.yaml                                      the ontology it was trained on
     encoder.json                                         the encoder's identity (path, cache key)
     metrics.json                                         its evaluation at training time
+    vision/                                              the Mask R-CNN weights and class list, once
+                                                         ``beast-train-vision`` has run (optional)
     manifest.json                                        sha256 and size of every file above
 
 The bundle is written as one directory, atomically; loading checks the manifest so that a
@@ -39,8 +41,43 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def package_bundle(model_dir: str | Path, out_dir: str | Path, ontology_dir: str | Path) -> Path:
-    """Copy a trained predictor (``beast-train``'s ``out_dir``) and its context into a bundle."""
+def _write_manifest(tmp: Path) -> None:
+    files = sorted(p for p in tmp.rglob("*") if p.is_file() and p.name != MANIFEST)
+    atomic_write_json(
+        tmp / MANIFEST,
+        {
+            "format": FORMAT,
+            "files": {str(p.relative_to(tmp)): {"sha256": _sha256(p), "bytes": p.stat().st_size} for p in files},
+        },
+    )
+
+
+def _copy_vision(vision_dir: str | Path | None, tmp: Path) -> None:
+    if vision_dir is not None and (Path(vision_dir) / "config.json").is_file():
+        shutil.copytree(vision_dir, tmp / "vision", ignore=shutil.ignore_patterns("*.tmp", ".*"))
+
+
+def add_vision(bundle_dir: str | Path, vision_dir: str | Path) -> Path:
+    """Put packaged vision weights (``beast-train-vision``'s ``runtime_dir``) into an existing bundle."""
+    d = Path(bundle_dir)
+    verify_bundle(d)
+    if not (Path(vision_dir) / "config.json").is_file():
+        raise BundleError(f"{vision_dir} holds no packaged vision model: run beast-train-vision first")
+    with atomic_directory(d) as tmp:
+        for item in d.iterdir():
+            if item.name in (MANIFEST, "vision"):
+                continue
+            (shutil.copytree if item.is_dir() else shutil.copy2)(item, tmp / item.name)
+        _copy_vision(vision_dir, tmp)
+        _write_manifest(tmp)
+    return d
+
+
+def package_bundle(
+    model_dir: str | Path, out_dir: str | Path, ontology_dir: str | Path, vision_dir: str | Path | None = None
+) -> Path:
+    """Copy a trained predictor (``beast-train``'s ``out_dir``) and its context into a bundle;
+    ``vision_dir``, when it holds packaged vision weights, goes in as ``vision/``."""
     from train.predictor.configuration_predictor import PredictorConfig
     from train.predictor.processor_predictor import encoder_identity
 
@@ -62,14 +99,8 @@ def package_bundle(model_dir: str | Path, out_dir: str | Path, ontology_dir: str
                 "identity": encoder_identity(encoder, encoder, config.encoder_max_length),
             },
         )
-        files = sorted(p for p in tmp.rglob("*") if p.is_file())
-        atomic_write_json(
-            tmp / MANIFEST,
-            {
-                "format": FORMAT,
-                "files": {str(p.relative_to(tmp)): {"sha256": _sha256(p), "bytes": p.stat().st_size} for p in files},
-            },
-        )
+        _copy_vision(vision_dir, tmp)
+        _write_manifest(tmp)
     return Path(out_dir)
 
 
@@ -102,6 +133,7 @@ class LoadedBundle:
     processor: Any  # PredictorProcessor
     ontology: Ontology
     metrics: dict[str, Any]
+    vision_dir: Path | None = None  # the packaged Mask R-CNN, when the bundle holds one
 
 
 def load_bundle(bundle_dir: str | Path, load_encoder: bool = True) -> LoadedBundle:
@@ -123,4 +155,5 @@ def load_bundle(bundle_dir: str | Path, load_encoder: bool = True) -> LoadedBund
         raise BundleError(f"runtime bundle {d}: the predictor's affordance mask differs from its ontology: {REBUILD}")
     metrics_path = d / "metrics.json"
     metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
-    return LoadedBundle(d, model.eval(), PredictorProcessor(model.config), onto, metrics)
+    vision = d / "vision" if (d / "vision" / "config.json").is_file() else None
+    return LoadedBundle(d, model.eval(), PredictorProcessor(model.config), onto, metrics, vision)

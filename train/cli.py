@@ -86,7 +86,7 @@ def train(cfg: DictConfig) -> dict:
 
     metrics = train_predictor(cfg)
     if cfg.package:
-        package_bundle(cfg.out_dir, cfg.runtime_dir, cfg.ontology_dir)
+        package_bundle(cfg.out_dir, cfg.runtime_dir, cfg.ontology_dir, vision_dir=cfg.vision_runtime_dir)
         print(f"packaged the runtime bundle at {cfg.runtime_dir} (beast parse loads it)")
     return metrics
 

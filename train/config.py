@@ -47,6 +47,7 @@ class TrainConfig:
     resume: bool = True
     package: bool = True  # copy the trained predictor into the runtime bundle (runtime_dir)
     runtime_dir: str = MISSING
+    vision_runtime_dir: str = ""  # packaged vision weights (beast-train-vision) to put into the bundle, if there
     paths: Paths = field(default_factory=Paths)
     data: AugmentData = field(default_factory=AugmentData)  # so that experiment files shared with beast-augment compose
     model: PredictorModelConfig = field(default_factory=PredictorModelConfig)

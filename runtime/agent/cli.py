@@ -55,6 +55,9 @@ def _agent(args: argparse.Namespace, world: Any, record: bool = False) -> Any:
         verify_bundle(Path(args.bundle))
     except BundleError as e:
         raise AgentInputError(str(e)) from None
+    in_bundle = Path(args.bundle) / "vision"
+    if args.vision_dir == str(DEFAULT_VISION) and (in_bundle / "config.json").is_file():
+        args.vision_dir = str(in_bundle)  # the bundle's own copy (beast-train-vision put it there)
     if args.backend == "maskrcnn" and not (Path(args.vision_dir) / "config.json").is_file():
         raise AgentInputError(
             f"--vision-dir {args.vision_dir} holds no trained vision model; run beast-train-vision or use --backend oracle"

@@ -56,6 +56,11 @@ def train(cfg: DictConfig) -> dict:
     if cfg.package:
         package_vision(cfg.out_dir, cfg.runtime_dir)
         print(f"packaged the vision weights at {cfg.runtime_dir} (runtime grounding loads them)")
+        if cfg.bundle_dir and (Path(cfg.bundle_dir) / "manifest.json").is_file():
+            from train.bundle import add_vision
+
+            add_vision(cfg.bundle_dir, cfg.runtime_dir)
+            print(f"added them to the runtime bundle at {cfg.bundle_dir} (vision/)")
     return metrics
 
 

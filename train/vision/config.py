@@ -74,6 +74,7 @@ class TrainVisionConfig:
     out_dir: str = MISSING
     state_dir: str = MISSING
     runtime_dir: str = MISSING
+    bundle_dir: str = ""  # the runtime bundle (beast-train) that also gets the weights, when it exists
     package: bool = True
     progress: bool = True
     resume: bool = True

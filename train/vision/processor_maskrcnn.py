@@ -44,7 +44,9 @@ def targets_from_instances(
     return {
         "boxes": torch.tensor(boxes, dtype=torch.float32).reshape(-1, 4),
         "labels": torch.tensor(labels, dtype=torch.int64),
-        "masks": torch.from_numpy(np.stack(masks).astype(np.uint8)) if masks else torch.zeros((0, h, w), dtype=torch.uint8),
+        "masks": torch.from_numpy(np.stack(masks).astype(np.uint8))
+        if masks
+        else torch.zeros((0, h, w), dtype=torch.uint8),
     }
 
 
