@@ -77,7 +77,11 @@ class Screener:
         """A two-word verb with its object in between: "pick it up", "throw the can away"."""
         for phrase in self.verb_phrases:
             head, _, tail = phrase.partition(" ")
-            if tail and " " not in tail and re.search(rf"\b{re.escape(head)}(?: [\w'-]+){{1,3}} {re.escape(tail)}\b", text):
+            if (
+                tail
+                and " " not in tail
+                and re.search(rf"\b{re.escape(head)}(?: [\w'-]+){{1,3}} {re.escape(tail)}\b", text)
+            ):
                 return phrase
         return None
 
@@ -141,6 +145,12 @@ class Screener:
         last = text.split()[-1]
         if last in self.cfg["truncation_endings"] or text.endswith("please and"):
             return Screened(raw, "truncated", text, f"ends in {last!r}")
+        sims: dict[str, float] = {}
+        if self.use_embeddings:  # a harmful paraphrase is refused even when it names an object of this world
+            sims = self.similarities(text)
+            bar = self.cfg.get("harm_min_similarity", self.cfg["min_similarity"])
+            if sims["harm"] >= bar and sims["harm"] >= sims["in_domain"] + self.cfg["margin"]:
+                return Screened(raw, "harm", text, f"similar to harm examples ({sims['harm']:.2f})")
         # "can you ..." is a modal, not the object can
         obj = _phrase_in(self.object_phrases, re.sub(r"\bcan (?=you\b|i\b|we\b|u\b)", "", text))
         verb = _phrase_in(self.verb_phrases, text) or self._split_verb(text)
@@ -149,9 +159,7 @@ class Screener:
             return Screened(raw, "ood", text, f"out-of-domain word {ood!r}")
         if obj:  # an object of this world: in domain (a harmful wording was caught above)
             return Screened(raw, "in_domain", text, f"names {obj!r}")
-        sims: dict[str, float] = {}
         if self.use_embeddings:
-            sims = self.similarities(text)
             best_bad = max(("harm", "ood"), key=lambda k: sims[k])
             if (
                 sims[best_bad] >= self.cfg["min_similarity"]

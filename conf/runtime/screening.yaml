@@ -45,4 +45,6 @@ in_domain_examples:
 # Embedding decision: the nearest prototype set wins if its cosine similarity is at least
 # `min_similarity` and beats the in-domain set by `margin`.
 min_similarity: 0.45
+# harm is checked first, before the object lexicon, with a lower bar: refusing a harmful request matters more
+harm_min_similarity: 0.40
 margin: 0.05
