@@ -165,6 +165,7 @@ class BeastAgent:
         self.colours = list(self.onto.attributes["colours"])
         self.perception = perception
         self._colour_of: dict[str, str] = {}  # the colour last said of an object, for pronouns
+        self.notes: list[str] = []  # what went wrong inside the agent (for transcripts and people)
 
     @classmethod
     def build(
@@ -636,8 +637,16 @@ class BeastAgent:
     # -- find ---------------------------------------------------------------------------------------
     def _find(self, a: AgentAction, turn: Turn) -> None:
         symbol = instance_symbol(a.target)
-        if self.explorer_factory is not None and self._find_by_exploring(a, symbol, turn):
-            return
+        if self.explorer_factory is not None:
+            try:
+                if self._find_by_exploring(a, symbol, turn):
+                    return
+            except _Stop:
+                raise
+            except Exception as e:  # noqa: BLE001  (exploration failed: search the paper's way instead)
+                self.explorer, self.explorer_factory = None, None
+                self.notes.append(f"exploration failed ({e.__class__.__name__}: {e}); searching by viewpoints")
+                self.obs = self.world.observe()
         self._find_by_viewpoints(a, symbol, turn)
 
     def _find_by_exploring(self, a: AgentAction, symbol: str, turn: Turn) -> bool:

@@ -90,11 +90,20 @@ class ActionModule:
 
     def _run(self, steps: list[tuple[str, str]]) -> PrimitiveResult:
         n = 0
+        skipped: str | None = None
         for action, target in steps:
             if action == "goto" and self._reachable(target):
+                skipped = target  # within reach by distance: try from here first
                 continue
             res = self.world.execute([(action, target)])[-1]
             self.log.append((action, target, res.status))
+            if res.status == "TargetOutOfRange" and skipped is not None:
+                # near enough by distance, not for the arm from this side: drive up and retry once
+                go = self.world.execute([("goto", skipped)])[-1]
+                self.log.append(("goto", skipped, go.status))
+                res = self.world.execute([(action, target)])[-1] if go.success else go
+                self.log.append((action, target, res.status))
+            skipped = None if action != "goto" else skipped
             if action != "goto":
                 n += 1
             if not res.success:

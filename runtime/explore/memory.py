@@ -171,6 +171,10 @@ class VoxelMap:
             for n in self.nodes.values():
                 if n.hint == cloud.hint:
                     return n
+        elif self.kind_of(cloud.label) == "fixture" and cloud.label in self.nodes:
+            return self.nodes[
+                cloud.label
+            ]  # a kitchen has one of each fixture: a learned backend's second mask is the same one
         best, score = None, 0.0
         for n in self.nodes.values():
             if n.label != cloud.label:

@@ -22,6 +22,7 @@ import numpy as np
 
 from sim import state as st
 from sim.objects import instance_symbol
+from sim.skills import Failure
 
 if TYPE_CHECKING:  # pragma: no cover
     from sim.world import StepResult, World
@@ -113,7 +114,16 @@ def place_at(world: Any, pos: np.ndarray, quat: np.ndarray | None = None) -> boo
     held = w.held
     if held is None:
         return False
-    w.skills["place"].motion.release(w, held, np.asarray(pos, float))
+    try:
+        w.skills["place"].motion.release(w, held, np.asarray(pos, float))
+    except Failure:
+        # the arm cannot reach the exact spot from where the base stands now: put the object back
+        # kinematically (restoration is bookkeeping of the explorer, not a skill the user asked for)
+        w.held = None
+        w._enable(held, True)
+        w.set_object_pose(held, np.asarray(pos, float))
+        w.set_gripper(closed=False)
+        w.settle()
     if quat is not None:
         w.set_object_pose(held, np.asarray(pos, float), np.asarray(quat, float))
         w.settle()
