@@ -165,6 +165,7 @@ class BeastAgent:
         self.colours = list(self.onto.attributes["colours"])
         self.perception = perception
         self._colour_of: dict[str, str] = {}  # the colour last said of an object, for pronouns
+        self._instance_of: dict[tuple[str, str], str] = {}  # (symbol, colour) -> instance the world named
         self.notes: list[str] = []  # what went wrong inside the agent (for transcripts and people)
 
     @classmethod
@@ -431,6 +432,8 @@ class BeastAgent:
             sym = instance_symbol(res.resolved) if res.resolved else a.target
             if a.colour and sym == instance_symbol(a.target):
                 self._colour_of[sym] = a.colour
+                if res.resolved:  # the metadata names the instance acted on: remember which one is the red cup
+                    self._instance_of[(sym, a.colour)] = res.resolved
             if a.action in ("open", "close"):
                 self.belief.open[sym] = a.action == "open"
                 if a.action == "open":
@@ -532,10 +535,11 @@ class BeastAgent:
             turn.says.append(self.dialog.error("TargetInaccessible", symbol))
             self._stop(clear=True)
         inside = self.belief.contents.get(symbol)
+        known = self._instance_of.get((symbol, a.colour), symbol) if a.colour else symbol
         if inside is not None and self._area(here) == inside:
-            return symbol, "memory"  # seen or put inside by the agent: out of the camera's view, not out of mind
+            return known, "memory"  # seen or put inside by the agent: out of the camera's view, not out of mind
         if self._just_went_to(symbol, here):
-            return symbol, "memory"  # it drove to the object it saw a moment ago: it is in front of the robot
+            return known, "memory"  # it drove to the object it saw a moment ago: it is in front of the robot
         if self.explorer is not None and self._plan_from_graph(a, symbol, turn):
             return None, "deferred"  # the scene graph knows where it is hidden: follow its plan
         seen = self.history.pose_of(symbol) or (self.belief.seen[symbol].pose if symbol in self.belief.seen else None)
