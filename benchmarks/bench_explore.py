@@ -38,7 +38,12 @@ def main() -> None:
     p.add_argument("--methods", default="commonsense,naive")
     p.add_argument("--json", type=Path, default=None, help="also write every scene's row here")
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--backend", choices=["oracle", "maskrcnn"], default=cfg["vision"]["backend"])
+    p.add_argument("--vision-dir", default=cfg["vision"]["checkpoint_dir"], help="maskrcnn: packaged weights")
     a = p.parse_args()
+    cfg = load_explore_config(overrides={"vision": {"backend": a.backend, "checkpoint_dir": a.vision_dir}})
+    if a.backend == "maskrcnn":
+        import torch  # noqa: F401  (before MuJoCo renders with EGL: the other order segfaults here)
     from sim.world import World
 
     t0 = time.perf_counter()
@@ -47,7 +52,7 @@ def main() -> None:
     log = None if a.quiet else (lambda m: print(f"  {m}", file=sys.stderr, flush=True))
     result = evaluate(world, a.suites.split(","), a.size, a.seed, tuple(a.methods.split(",")), cfg, log)
     total = time.perf_counter() - t0
-    print(f"## RoboEXP exploration, oracle vision ({a.size} scenes per suite, seeds from {a.seed})\n")
+    print(f"## RoboEXP exploration, {a.backend} vision ({a.size} scenes per suite, seeds from {a.seed})\n")
     print(
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores; world build {build:.1f} s, "
         f"total {total:.0f} s\n"
