@@ -131,10 +131,37 @@ class BeastKitchen(ManipulationEnv):
             mujoco_objects=list(self.fixtures.values()) + list(self.movables.values()),
         )
         self._add_robot_camera()
+        self._add_grasp_welds()
         # several contacts per convex pair: a thin plate on a box (a raised cabinet's floor) sinks
         # into it with the single default contact; the ground plane hid that for floor fixtures
         option = find_elements(self.model.root, tags="option", return_first=True)
         ET.SubElement(option, "flag", multiccd="enable")
+
+    def _add_grasp_welds(self) -> None:
+        """Inactive weld equalities hand -> each movable and each door, tray and lever body.
+
+        They change nothing unless switched on: the physics fidelity (:mod:`sim.physics_motion`)
+        turns one on as its grasp assist, only after a real two-finger hold, and off before it lets go.
+        """
+        equality = find_elements(self.model.root, tags="equality", return_first=True)
+        if equality is None:
+            equality = ET.SubElement(self.model.root, "equality")
+        bodies = [o.root_body for o in self.movables.values()]
+        for fx in self.fixtures.values():
+            for local in ("door", "tray", "lever"):
+                if find_elements(fx.get_obj(), tags="body", attribs={"name": fx.name_of(local)}, return_first=True):
+                    bodies.append(fx.name_of(local))
+        for body in bodies:
+            equality.append(
+                new_element(
+                    "weld",
+                    name=f"beast_grasp_{body}",
+                    body1="gripper0_right_eef",
+                    body2=body,
+                    active="false",
+                    solref="0.01 1",
+                )
+            )
 
     def _add_robot_camera(self) -> None:
         rc = self.cfg["robot"]

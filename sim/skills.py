@@ -15,9 +15,10 @@ backend, which is what a fidelity is:
   settle with the robot pinned in the carry pose. A reach that ends farther than
   ``robot.ik.tolerance`` from its target is ``TargetOutOfRange`` and changes nothing. The
   reaches of the last action are in ``World.reach_trace``; ``World.arm_observer`` sees each pose.
-- ``physics``: to plug in later, a :class:`Motion` that drives the robosuite controllers
-  (base velocity, OSC arm, gripper) to the same targets. Until then its skills answer
-  ``UnsupportedAction``.
+- ``physics`` (:class:`sim.physics_motion.PhysicsMotion`): the robosuite controllers (base
+  velocity, OSC arm, torso, gripper) drive the robot through physics to the same targets, with
+  the same statuses for the same causes; see that module for how, and docs/BENCHMARKS.md for how
+  often each skill succeeds.
 
 Closing a door first checks its swept arc (:func:`sim.state.door_blockers`): an object in the
 way gives ``TargetInaccessible`` ("something is blocking the cabinet door").
@@ -28,6 +29,7 @@ way gives ``TargetInaccessible`` ("something is blocking the cabinet door").
 
 from __future__ import annotations
 
+import importlib
 import math
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING, Any
@@ -275,15 +277,6 @@ class FastMotion(Motion):
         world.release_joint(joint)
         world.set_joint(joint, 0.0, pin=False)
         world.settle()
-
-
-class PhysicsMotion(Motion):
-    """Placeholder for controller-driven motion; every call says it is not implemented yet."""
-
-    def _todo(self, *_: Any) -> Any:
-        raise Failure("UnsupportedAction", "the physics fidelity is not implemented yet; use fidelity='fast'")
-
-    drive_to = grasp = can_release = release = actuate = press = reach = _todo  # type: ignore[assignment]
 
 
 # -- skills ----------------------------------------------------------------------------------
@@ -646,12 +639,13 @@ SKILLS: tuple[type[Skill], ...] = (
     LookAround,
     Unsure,
 )
-MOTIONS: dict[str, type[Motion]] = {"fast": FastMotion, "physics": PhysicsMotion}
+MOTIONS: dict[str, str] = {"fast": "sim.skills:FastMotion", "physics": "sim.physics_motion:PhysicsMotion"}
 
 
 def skills_for(fidelity: str) -> dict[str, Skill]:
-    """The skill table of a fidelity (``fast``; ``physics`` is a stub that answers UnsupportedAction)."""
+    """The skill table of a fidelity: ``fast`` (kinematic) or ``physics`` (:mod:`sim.physics_motion`)."""
     if fidelity not in MOTIONS:
         raise ValueError(f"unknown fidelity {fidelity!r}; choose one of {sorted(MOTIONS)}")
-    motion = MOTIONS[fidelity]()
+    module, _, name = MOTIONS[fidelity].partition(":")
+    motion = getattr(importlib.import_module(module), name)()
     return {cls.action: cls(motion) for cls in SKILLS}

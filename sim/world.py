@@ -16,6 +16,8 @@ camera's instance segmentation. A batch stops at the first action that does not 
 In ``fast`` fidelity the robot is posed, not controlled: the base teleports, the arm reaches
 each skill's target by IK (:mod:`sim.arm`, see :mod:`sim.skills`) and goes back to a carry pose
 tucked out of the head camera's view; ``settle`` then runs physics with the robot pinned there.
+In ``physics`` fidelity (:mod:`sim.physics_motion`) the robot's own controllers drive the base,
+torso, arm and gripper through physics instead, and ``settle`` is control steps holding still.
 
 The compiled robosuite env is cached per (fixtures, pool), so ``World(...)`` and
 ``reset(seed)`` after the first build only re-place things (milliseconds, not the ~8 s build).
@@ -310,7 +312,14 @@ class World:
                 if getattr(o, flag):
                     self.devices.set(oid, flag)
         mujoco.mj_forward(m, d)
-        self.settle()
+        self._placing = True  # the scene's own settle is kinematic in every fidelity
+        try:
+            self.settle()
+        finally:
+            self._placing = False
+        if self.fidelity == "physics":  # doors and buttons are free from here; the lever keeps its detent
+            levers = {self.m.jnt_qposadr[j] for j in range(self.m.njnt) if self.m.joint(j).name.endswith("lever_hinge")}
+            self.joint_targets = {a: v for a, v in self.joint_targets.items() if a in levers}
         st.chill_contents(self)
 
     def _park(self, name: str, pos: np.ndarray) -> None:
@@ -427,7 +436,14 @@ class World:
         )
 
     def settle(self, steps: int | None = None) -> None:
-        """A short physics settle: the robot and pinned joints are held kinematically, the held object follows."""
+        """A short physics settle: the robot and pinned joints are held kinematically, the held object follows.
+
+        In ``physics`` fidelity, once a scene is placed, the robot's controllers hold it instead
+        (:meth:`sim.physics_motion.PhysicsMotion.settle`): nothing is pinned or carried kinematically.
+        """
+        if self.fidelity == "physics" and not getattr(self, "_placing", False):
+            self.skills["goto"].motion.settle(self, steps)
+            return
         m, d = self.m, self.d
         n = int(steps if steps is not None else self.cfg["physics"]["settle_steps"])
         pins = list(self.joint_targets.items())

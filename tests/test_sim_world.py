@@ -307,7 +307,9 @@ def test_look_around_returns_four_views_and_keeps_the_world(world):
     assert np.allclose(before[world._robot_qadr], world.d.qpos[world._robot_qadr], atol=1e-6)
 
 
-def test_physics_fidelity_is_pluggable_but_unsupported(world):
+def test_physics_skills_cover_every_action_and_refuse_a_fast_world(world):
+    """Every action has a physics skill (tests/test_physics.py runs them); called on a world built
+    for fast fidelity they refuse instead of mixing kinematic and controlled motion."""
     from sim.skills import skills_for
 
     skills = skills_for("physics")

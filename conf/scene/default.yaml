@@ -37,6 +37,73 @@ robot:
 physics:
   settle_steps: 60        # mj_step substeps after each skill
   control_freq: 20
+  # physics fidelity (sim.physics_motion): the robot's own controllers step physics
+  base:                   # mobile base, velocity controller
+    kp: 2.0               # 1/s, base-frame position error -> velocity
+    kp_yaw: 2.5
+    deadband_smooth: 0.03 # m/s: the friction feed-forward fades in over this speed
+    max_speed: 0.6        # m/s (actuator range 1)
+    max_turn: 1.2         # rad/s (actuator range 1.5)
+    tolerance: 0.02       # m at the goal pose
+    yaw_tolerance: 0.04   # rad at the goal pose
+    waypoint_tolerance: 0.12
+    blocked_tolerance: 0.3  # m: a base stopped by a fixture this close to the goal pose has arrived
+    footprint: [-0.55, 0.45, -0.25, 0.25]  # base and carried arm, box in the base frame (x0, x1, y0, y1)
+    door_margin: 0.08     # m kept between that box and an open door's leaf
+    arm_speed: 0.3        # m/s: base speed limit while the arm works
+    stall_steps: 15       # control steps without progress before the base gives up on a waypoint
+    max_steps: 400        # control steps per drive
+    stop_steps: 4         # control steps holding still after arriving
+    check_step: 0.05      # m between footprint checks along a path
+    grid: 0.3             # m between the planner's candidate waypoints
+    escape: 0.4           # m near the start / goal where touching the same fixture is allowed
+  arm:                    # operational-space controller tracking a moving target
+    speed: 0.5            # m/s of the target
+    turn_speed: 1.5       # rad/s of the target
+    tolerance: 0.01       # m
+    max_steps: 120        # control steps per arm move
+    torso_step: 0.05      # m per unit torso action (its controller's output_max)
+    joint_speed: 1.2      # rad/s along a joint-space path to an IK posture (sideways approaches)
+    joint_approach_speed: 0.4  # rad/s for the last leg onto a handle
+    joint_settle_steps: 8 # control steps holding the posture at the end of that path
+    joint_kp: 150.0       # N m/rad of the joint tracking (plus gravity compensation)
+    joint_kd: 20.0
+  grasp:
+    pre_height: 0.12      # m above the grasp point
+    approach_speed: 0.15  # m/s descending and probing
+    depth: 0.03           # m below the object's top where the fingers close
+    floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
+    max_width: 0.072      # m: widest side the open fingers (0.08) go around
+    min_opening: 0.004    # m: fingers closer than this have missed (nothing between them)
+    close_steps: 12       # control steps closing / opening the gripper
+    probe_lift: 0.03      # m lifted on friction alone before the weld assist engages
+    lift: 0.1             # m lifted after the assist engaged
+  place:
+    lift: 0.02            # m above the resting pose where the descent ends at the latest
+    clearance: 0.08       # m above that for the carry over the spot
+    speed: 0.15           # m/s lowering
+    entry_out: 0.12       # m in front of a container's opening for the way in
+    retract: 0.1          # m up after letting go
+    rest_steps: 10        # control steps before judging where it rests
+    rest_tolerance: 0.06  # m between the resting pose and the chosen spot
+  articulation:           # open / close / lever: grasp the handle, follow its path
+    waypoints: 8          # handle poses along the arc or line
+    depth: 0.008          # m the grip point sits behind the handle site
+    pre_distance: 0.1     # m in front of the handle before the grasp
+    max_steps: 30         # control steps per waypoint
+    tolerance: 0.02       # m: a waypoint is reached within this
+    drawer_tilt_deg: 35   # the hand comes down onto a drawer's low pull bar at this angle
+    approach_run: 0.6     # m of straight run back into the start pose after a door or drawer
+    round_edge: 0.8       # m beyond an open leaf's free edge where the base goes round it
+    back_off: 0.3         # m the base backs away from the leaf after letting go
+  toggle:
+    pre_distance: 0.08    # m before the button along the approach
+    push: 0.05            # m past the button site the fingertip is sent (it stops when the joint travels)
+    joint_speed: 0.3      # rad/s of the joint-space push
+    touch_radius: 0.08    # m: a fingertip contact this near a switch point counts as a touch
+    travel_fraction: 0.5  # of the button's travel that counts as pressed
+    hold_steps: 10        # control steps over a pour / fill / clean target
+    over_tolerance: 0.05  # m: the held object is "over" the target within this
 
 render:
   camera_size: 128

@@ -1,0 +1,1226 @@
+"""Physics fidelity: the skills' motions driven by PandaOmron's own robosuite controllers.
+
+:class:`PhysicsMotion` is the :class:`sim.skills.Motion` of ``World(fidelity="physics")``. Every
+motion is a sequence of control steps of the robot's ``HYBRID_MOBILE_BASE`` composite controller
+fed the 12-wide action (split read from ``robot._action_split_indexes``: arm OSC, torso joint
+position, base joint velocity, gripper), stepping MuJoCo as ``env.step`` does (the controller at
+every substep, a new goal at the first) without computing observations. Nothing is teleported
+or pinned, with one exception: the fuse box lever is a detent switch (held where the hand left it).
+
+- **base** (``drive_to``): :func:`plan_path` over the floor plan: the straight line if free
+  (``World.base_collides`` plus the leaves of open doors against the base's real footprint box),
+  else the shortest path through one or two grid waypoints; the velocity controller follows it
+  (P control in the base frame; robosuite's base controller input is un-rotated and its joints'
+  dry friction fed forward, :meth:`PhysicsMotion._base_action`) and stops within
+  ``physics.base.tolerance``. A base that stalls short of the goal is ``UnsupportedNavigation``
+  unless it is stopped by a fixture within ``blocked_tolerance`` of it (approach poses of corner
+  fixtures overlap the real base's box).
+- **arm**: before any reach the kinematic IK of :mod:`sim.arm` checks that the pose exists (else
+  ``TargetOutOfRange``, nothing moves) and gives the torso lift, the base roll and the arm posture.
+  Top-down moves (grasp, place, pour/fill/clean) use the operational-space controller (delta pose in
+  the base frame towards a target moving at a capped speed; the IK posture is its null-space
+  target). Sideways reaches (handles, buttons, switches), where the OSC from the tucked carry pose
+  runs into joint limits, follow a joint-space path to the IK posture, tracked by a joint PD with
+  the model's gravity/Coriolis torques written to the arm's torque actuators.
+- **pickup** (``grasp``): top-down over the object's centre across its narrow side (or over the
+  wall nearest the robot for rings: mugs, cups, bowls, tape), pre-grasp above, descend, close,
+  then a probe lift *without any assist*. Success needs contacts of both finger pads with the
+  object, fingers stopped by it (not fully closed) and the object risen with the hand; otherwise
+  ``ObjectNotPickedUp`` (missed or slipped; the hand opens and goes back). An object wider than
+  the open fingers is ``ObjectNotPickedUp`` too. **Weld assist**: only after that check a MuJoCo
+  weld equality (``beast_grasp_<body>``, added inactive to the model by :mod:`sim.env`) holds the
+  object at the pose it has in the hand; it is switched off before the gripper opens.
+- **place** (``release``): the held object goes above the free spot (into a container: in front of
+  its opening at the spot's height, then in), is lowered until it touches something, the weld is
+  switched off, the gripper opens, the hand retracts. It succeeds only if the object then rests
+  within ``place.rest_tolerance`` of the spot on/in a receptacle, else ``TargetInaccessible``.
+- **open/close/lever** (``actuate``): the handle is grasped (the same two-finger check, then a
+  position-only weld assist to the door, tray or lever body) and the part is moved along its path
+  from the joint's axis and origin in the model. A door or drawer carries the robot with it (the
+  base follows the part's rigid motion: an orbit about the hinge, a shift along the slide, the arm
+  holding its posture); afterwards the base goes round the open leaf back to where it started.
+  Closing starts by driving to where that motion puts the robot for the door's angle now. The
+  joint must end past the third-of-travel threshold (``state.is_open``), else
+  ``TargetInaccessible``; a hand that holds an object cannot take a handle
+  (``AlreadyHoldingObject``).
+- **toggle** (``press``, ``reach``): closed fingertips approach along the robot's heading and push
+  the button until its joint travels or the fingertips touch the button body; a lamp or tap switch
+  counts when the hand touches its fixture near the switch point; else ``TargetOutOfRange``.
+- **pour/fill/clean** (``reach`` with the held object and a downward axis): the held object is
+  taken over the target and held; the skill changes device state only if the object got there
+  (distance read from MuJoCo), else ``TargetOutOfRange``.
+
+``World.settle`` in this fidelity runs control steps holding the robot where it is. The motions
+refuse a world in another fidelity (``UnsupportedAction``). Every number lives in
+``conf/scene/default.yaml`` under ``physics``. ``PhysicsMotion.steps`` counts control steps;
+``PhysicsMotion.observer(world)`` (if set) is called after each one (videos).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import mujoco
+import numpy as np
+
+from sim import state as st
+from sim.arm import GRIP_SITE
+from sim.objects import instance_symbol
+from sim.skills import DOWN, Failure, Motion, facing
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sim.world import World
+
+EEF_BODY = "gripper0_right_eef"
+PADS = ("gripper0_right_finger1_pad_collision", "gripper0_right_finger2_pad_collision")
+RINGS = ("mug", "cup", "bowl", "tape")  # grasped over their wall
+WELD_PREFIX = "beast_grasp_"
+
+
+def _wrap(a: float) -> float:
+    return float((a + math.pi) % (2 * math.pi) - math.pi)
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _axis_angle(R: np.ndarray) -> np.ndarray:
+    """Axis-angle vector of a rotation matrix."""
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, R.reshape(-1))
+    v = np.zeros(3)
+    mujoco.mju_quat2Vel(v, q, 1.0)
+    return v
+
+
+def down_grip(u: np.ndarray) -> np.ndarray:
+    """Grip-site orientation pointing down with the fingers closing along horizontal ``u``."""
+    x = np.array([u[0], u[1], 0.0])
+    x /= max(np.linalg.norm(x), 1e-9)
+    z = np.array([0.0, 0.0, -1.0])
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def plan_path(world: World, start: tuple, goal: tuple, doors: bool = True) -> list[tuple[float, float, float]] | None:
+    """Base poses to drive through: straight if free, else via one or two grid waypoints (shortest).
+
+    Obstacles are the fixtures' footprints (``World.base_collides``) and, with ``doors``, the
+    leaves of open doors against the base's real footprint box (``physics.base.footprint``).
+    """
+    pc = world.cfg["physics"]["base"]
+    yaw = goal[2]
+    s, g = np.array(start[:2]), np.array(goal[:2])
+    doors = door_segments(world) if doors else []
+    mid = start[2] + 0.5 * _wrap(yaw - start[2])
+    checks = [footprint_check(world, a, doors) for a in ((yaw, start[2], mid) if doors else (yaw,))]
+
+    def collides(x: float, y: float) -> str | None:  # the base turns on the way: its headings then
+        for check in checks:
+            hit = check(x, y)
+            if hit is not None:
+                return hit
+        return None
+
+    hit_start = collides(start[0], start[1])
+    hit_goal = collides(goal[0], goal[1])
+    prefix: list[tuple[float, float, float]] = []
+    if hit_start is not None and hit_start.endswith(" door"):  # next to an open door: step off its leaf first
+        name, a, b = next(dd for dd in doors if f"{dd[0]} door" == hit_start)
+        t = np.clip(np.dot(s - a, b - a) / max(np.dot(b - a, b - a), 1e-9), 0.0, 1.0)
+        away = s - (a + t * (b - a))
+        away /= max(np.linalg.norm(away), 1e-9)
+        for k in range(1, 9):
+            q = s + away * 0.05 * k
+            if collides(float(q[0]), float(q[1])) is None:
+                prefix = [(float(q[0]), float(q[1]), yaw)]
+                rest = plan_path(world, prefix[0], goal, doors=True)
+                return None if rest is None else prefix + rest
+        return None
+
+    def free(a: np.ndarray, b: np.ndarray) -> bool:
+        n = max(int(np.linalg.norm(b - a) / pc["check_step"]), 1)
+        for t in np.linspace(0.0, 1.0, n + 1):
+            p = a + t * (b - a)
+            hit = collides(float(p[0]), float(p[1]))
+            if hit is None:
+                continue
+            near_s, near_g = np.linalg.norm(p - s), np.linalg.norm(p - g)
+            if (hit_start is not None and near_s < pc["escape"]) or (hit == hit_goal and near_g < pc["escape"]):
+                continue  # leaving a pose that touches something, or arriving at one that touches that fixture
+            return False
+        return True
+
+    if free(s, g):
+        return [goal]
+    half = world.cfg["room"]["half_size"]
+    ticks = np.arange(-half + 0.4, half - 0.39, pc["grid"])
+    grid = [np.array([x, y]) for x in ticks for y in ticks if collides(float(x), float(y)) is None]
+    best, cost = None, np.inf
+    from_s = [w for w in grid if free(s, w)]
+    to_g = [w for w in grid if free(w, g)]
+    for w in from_s:
+        if any(np.array_equal(w, v) for v in to_g):
+            c = np.linalg.norm(w - s) + np.linalg.norm(g - w)
+            if c < cost:
+                best, cost = [w], c
+    if best is None:
+        for a in from_s:
+            for b in to_g:
+                c = np.linalg.norm(a - s) + np.linalg.norm(b - a) + np.linalg.norm(g - b)
+                if c < cost and free(a, b):
+                    best, cost = [a, b], c
+    if best is None:
+        return None
+    return [(float(w[0]), float(w[1]), yaw) for w in best] + [goal]
+
+
+def footprint_check(world: World, yaw: float, doors: list | None = None) -> Callable[[float, float], str | None]:
+    """``collides(x, y)`` at heading ``yaw``: ``World.base_collides`` plus the leaves of open doors."""
+    pc = world.cfg["physics"]["base"]
+    doors = door_segments(world) if doors is None else doors
+    x0, x1, y0, y1 = pc["footprint"]
+    mg = pc["door_margin"]
+    Rt = _rz(-yaw)[:2, :2]
+    samples = [(name, np.linspace(a, b, 24)) for name, a, b in doors]
+
+    def collides(x: float, y: float) -> str | None:
+        hit = world.base_collides(x, y, yaw)
+        if hit is not None:
+            return hit
+        for name, pts in samples:  # the base's real footprint (a rectangle) against the leaf
+            loc = (pts - np.array([x, y])) @ Rt.T
+            dx = np.maximum(np.maximum(x0 - loc[:, 0], loc[:, 0] - x1), 0.0)
+            dy = np.maximum(np.maximum(y0 - loc[:, 1], loc[:, 1] - y1), 0.0)
+            if float(np.min(np.hypot(dx, dy))) < mg:
+                return f"{name} door"
+        return None
+
+    return collides
+
+
+def free_near(world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
+    """``pose``, or the nearest pose (same heading, within 0.5 m) clear of open door leaves."""
+    collides = footprint_check(world, pose[2])
+    hit = collides(pose[0], pose[1])
+    if hit is None or not hit.endswith(" door"):
+        return pose
+    for r in np.arange(0.05, 0.51, 0.05):
+        for a in np.linspace(0, 2 * math.pi, 16, endpoint=False):
+            x, y = pose[0] + r * math.cos(a), pose[1] + r * math.sin(a)
+            if collides(x, y) is None:
+                return (float(x), float(y), pose[2])
+    return pose
+
+
+def door_segments(world: World) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """Floor-plan segments (hinge to free edge) of the doors that stand open now."""
+    m, d = world.m, world.d
+    out = []
+    for name, fx in world.env.fixtures.items():
+        if "door_hinge" not in fx.joint_specs_local:
+            continue
+        if abs(float(d.joint(fx.name_of("door_hinge")).qpos[0])) < 0.05:
+            continue
+        b = m.body(fx.name_of("door")).id
+        gid = m.geom(fx.name_of("door")).id
+        R = d.xmat[b].reshape(3, 3)
+        width = 2 * float(m.geom_size[gid][1])
+        out.append((name, d.xpos[b][:2].copy(), (d.xpos[b] + R @ np.array([0.0, width, 0.0]))[:2]))
+    return out
+
+
+class PhysicsMotion(Motion):
+    """Controller-driven motion through physics (see the module docstring)."""
+
+    def __init__(self) -> None:
+        self.steps = 0
+        self.observer: Callable[[World], None] | None = None
+        self._grip = -1.0  # gripper command: -1 open, +1 close
+        self._moving: int | None = None  # qpos address of a detent joint the hand is moving now
+
+    # -- plumbing ----------------------------------------------------------------------------
+    @staticmethod
+    def pc(world: World) -> dict[str, Any]:
+        return world.cfg["physics"]
+
+    def _ctx(self, world: World) -> dict[str, Any]:
+        if world.fidelity != "physics":
+            raise Failure("UnsupportedAction", "physics motions need World(fidelity='physics')")
+        ctx = getattr(world, "_physics_ctx", None)
+        if ctx is not None and ctx["env"] is world.env:
+            return ctx
+        m, env = world.m, world.env
+        robot = env.robots[0]
+        welds = {}
+        for i in range(m.neq):
+            name = m.equality(i).name
+            if name.startswith(WELD_PREFIX):
+                welds[int(m.eq_obj2id[i])] = i
+        pads = [m.geom(n).id for n in PADS]
+        ctx = {
+            "env": env,
+            "robot": robot,
+            "split": robot._action_split_indexes,
+            "osc": robot.part_controllers["right"],
+            "substeps": int(round(env.control_timestep / env.model_timestep)),
+            "welds": welds,
+            "eef": m.body(EEF_BODY).id,
+            "site": m.site(GRIP_SITE).id,
+            "pads": pads,
+            "hand_bodies": {
+                int(m.geom_bodyid[g]) for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith("gripper0_")
+            },
+        }
+        ctx["carry"] = self._carry_pose(world)
+        ctx["arm_dadr"] = np.array([m.jnt_dofadr[m.joint(f"robot0_joint{i}").id] for i in range(1, 8)])
+        ctx["arm_act"] = np.array([m.actuator(f"robot0_torq_j{i}").id for i in range(1, 8)])
+        bj = [
+            m.joint(j).id
+            for j in (
+                "mobilebase0_joint_mobile_forward",
+                "mobilebase0_joint_mobile_side",
+                "mobilebase0_joint_mobile_yaw",
+            )
+        ]
+        ba = [
+            m.actuator(a).id
+            for a in (
+                "mobilebase0_actuator_mobile_forward",
+                "mobilebase0_actuator_mobile_side",
+                "mobilebase0_actuator_mobile_yaw",
+            )
+        ]
+        ctx["deadband"] = np.array([m.dof_frictionloss[m.jnt_dofadr[j]] for j in bj]) / m.actuator_gainprm[ba, 0]
+        ctx["base_range"] = m.actuator_ctrlrange[ba, 1]
+        ctx["dof_of"] = {int(m.jnt_qposadr[j]): int(m.jnt_dofadr[j]) for j in range(m.njnt)}
+        world._physics_ctx = ctx
+        return ctx
+
+    @staticmethod
+    def _carry_pose(world: World) -> tuple[np.ndarray, np.ndarray]:
+        """The grip site's pose in the base frame with the arm in ``robot.arm_carry_qpos``, torso down."""
+        m, d = world.m, world.d
+        q0 = d.qpos.copy()
+        d.qpos[world._torso_qadr] = 0.0
+        d.qpos[world._arm_qadr] = world.cfg["robot"]["arm_carry_qpos"]
+        mujoco.mj_kinematics(m, d)
+        p, R = PhysicsMotion._base_frame(world)
+        sid = m.site(GRIP_SITE).id
+        pos = R.T @ (d.site_xpos[sid] - p)
+        ori = R.T @ d.site_xmat[sid].reshape(3, 3)
+        d.qpos[:] = q0
+        mujoco.mj_kinematics(m, d)
+        return pos, ori
+
+    @staticmethod
+    def _base_frame(world: World) -> tuple[np.ndarray, np.ndarray]:
+        b = world._base_bid
+        return world.d.xpos[b].copy(), world.d.xmat[b].reshape(3, 3).copy()
+
+    def _grip_pose(self, world: World) -> tuple[np.ndarray, np.ndarray]:
+        sid = self._ctx(world)["site"]
+        return world.d.site_xpos[sid].copy(), world.d.site_xmat[sid].reshape(3, 3).copy()
+
+    def _torso(self, world: World) -> float:
+        return float(world.d.qpos[world._torso_qadr])
+
+    def step(
+        self,
+        world: World,
+        arm: np.ndarray | None = None,
+        torso: float | None = None,
+        base: np.ndarray | None = None,
+        arm_q: np.ndarray | None = None,
+    ) -> None:
+        """One control step: the 12-wide action through the robot's controllers, substeps as env.step.
+
+        ``arm_q``: track these arm joint values instead of the OSC goal (joint PD with the
+        model's gravity and Coriolis terms, written to the arm's torque actuators each substep).
+        """
+        ctx = self._ctx(world)
+        robot, split = ctx["robot"], ctx["split"]
+        a = np.zeros(world.env.action_dim)
+        if arm is not None:
+            a[slice(*split["right"])] = arm
+        tq = self._torso(world) if torso is None else torso
+        lo, hi = split["torso"]
+        a[lo:hi] = np.clip((tq - self._torso(world)) / self.pc(world)["arm"]["torso_step"], -1, 1)
+        if base is not None:
+            a[slice(*split["base"])] = self._base_action(world, base)
+        a[slice(*split["right_gripper"])] = self._grip
+        a[-1] = -1.0  # arm mode: the OSC goal follows the achieved pose
+        m, d = world.m, world.d
+        detents = [(q, ctx["dof_of"][q], v) for q, v in world.joint_targets.items() if q != self._moving]
+        lite = world.env.lite_physics
+        for i in range(ctx["substeps"]):
+            if lite:
+                mujoco.mj_step1(m, d)
+            else:
+                mujoco.mj_forward(m, d)
+            robot.control(a, policy_step=i == 0)
+            if arm_q is not None:
+                jc = self.pc(world)["arm"]
+                q, qd = d.qpos[world._arm_qadr], d.qvel[ctx["arm_dadr"]]
+                tau = jc["joint_kp"] * (arm_q - q) - jc["joint_kd"] * qd + d.qfrc_bias[ctx["arm_dadr"]]
+                lim = m.actuator_ctrlrange[ctx["arm_act"]]
+                d.ctrl[ctx["arm_act"]] = np.clip(tau, lim[:, 0], lim[:, 1])
+            if lite:
+                mujoco.mj_step2(m, d)
+            else:
+                mujoco.mj_step(m, d)
+            for qa, dof, v in detents:  # a detent switch (the fuse box lever) stays where it was thrown
+                d.qpos[qa], d.qvel[dof] = v, 0.0
+        mujoco.mj_kinematics(m, d)
+        self.steps += 1
+        if self.observer is not None:
+            self.observer(world)
+
+    def _base_action(self, world: World, v: np.ndarray) -> np.ndarray:
+        """The base controller's input for velocities (forward, left, yaw) in the base's own frame.
+
+        The forward/side joints slide in the base's parent frame; robosuite's
+        ``MobileBaseJointVelocityController`` turns its input by minus the yaw it has turned since
+        its reset. Both rotations are undone here, so ``v`` means what it says at any heading.
+        """
+        ctrl = self._ctx(world)["robot"].part_controllers["base"]
+        _, ori = ctrl.get_base_pose()
+        theta = _yaw_of(ori) - _yaw_of(ctrl.init_ori)
+        psi = float(world.d.qpos[world._base_qadr[2]])
+        vj = np.array([*(_rz(psi)[:2, :2] @ np.asarray(v[:2], dtype=float)), float(v[2])])
+        # the joints' dry friction eats frictionloss/kv of the velocity command: feed it forward
+        vj = vj + self._ctx(world)["deadband"] * np.tanh(vj / self.pc(world)["base"]["deadband_smooth"])
+        return np.array([*(_rz(theta)[:2, :2] @ vj[:2]), vj[2]]) / self._ctx(world)["base_range"]
+
+    def _arm_action(self, world: World, pos: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """OSC delta (base frame, normalised) from the grip pose now towards ``pos``/``R`` (world)."""
+        osc = self._ctx(world)["osc"]
+        bp, bR = self._base_frame(world)
+        gp, gR = self._grip_pose(world)
+        dp = bR.T @ (pos - gp)
+        dr = bR.T @ _axis_angle(R @ gR.T)
+        out_max = np.abs(np.asarray(osc.output_max, dtype=float))
+        return np.clip(np.concatenate([dp, dr]) / out_max, -1.0, 1.0)
+
+    def hold(self, world: World, n: int) -> None:
+        """``n`` control steps with the arm where it is and the base still."""
+        gp, gR = self._grip_pose(world)
+        bp, bR = self._base_frame(world)
+        lp, lR = bR.T @ (gp - bp), bR.T @ gR
+        for _ in range(n):
+            bp, bR = self._base_frame(world)
+            self.step(world, arm=self._arm_action(world, bp + bR @ lp, bR @ lR), base=np.zeros(3))
+
+    def settle(self, world: World, steps: int | None = None) -> None:
+        """``World.settle`` in this fidelity: control steps (``steps`` substeps' worth) holding the robot."""
+        n = int(steps if steps is not None else world.cfg["physics"]["settle_steps"])
+        self.hold(world, max(1, n // self._ctx(world)["substeps"]))
+
+    # -- arm ---------------------------------------------------------------------------------
+    def move_grip(
+        self,
+        world: World,
+        pos: np.ndarray,
+        R: np.ndarray,
+        speed: float | None = None,
+        tol: float | None = None,
+        torso: float | None = None,
+        roll: float | None = None,
+        max_steps: int | None = None,
+        stop: Callable[[], bool] | None = None,
+        base_pose: tuple[float, float, float] | None = None,
+    ) -> float:
+        """Move the grip site to ``pos`` (world) with orientation ``R``; returns the residual (m).
+
+        The target moves from the grip's pose now towards the goal at ``speed`` m/s, and the OSC
+        tracks it; ``roll`` (m along the heading from where the base stands at the call) is driven
+        by the base at the same time, ``torso`` by the torso controller. Stops within ``tol``, when
+        ``stop()`` says so, or after ``max_steps``.
+        """
+        ac = self.pc(world)["arm"]
+        dt = world.env.control_timestep
+        speed = float(speed or ac["speed"])
+        tol = float(tol or ac["tolerance"])
+        max_steps = int(max_steps or ac["max_steps"])
+        g0, R0 = self._grip_pose(world)
+        bp0, bR0 = self._base_frame(world)
+        if roll is not None:
+            xy = bp0[:2] + roll * bR0[:2, 0]
+            base_pose = (float(xy[0]), float(xy[1]), world.base_pose()[2])
+        dist = float(np.linalg.norm(pos - g0))
+        rot = float(np.linalg.norm(_axis_angle(R @ R0.T)))
+        n_move = max(1, int(math.ceil(max(dist / speed, rot / ac["turn_speed"]) / dt)))
+        dR = _axis_angle(R @ R0.T)
+        err = dist
+        for k in range(max_steps):
+            t = min(1.0, (k + 1) / n_move)
+            p_t = g0 + t * (pos - g0)
+            R_t = _rot_vec(t * dR) @ R0
+            base = None
+            if base_pose is not None:
+                bc = self.pc(world)["base"]
+                x, y, yaw = world.base_pose()
+                e = _rz(-yaw)[:2, :2] @ np.array([base_pose[0] - x, base_pose[1] - y])
+                w = float(np.clip(bc["kp_yaw"] * _wrap(base_pose[2] - yaw), -bc["max_turn"], bc["max_turn"]))
+                base = np.array([*np.clip(bc["kp"] * e, -bc["arm_speed"], bc["arm_speed"]), w])
+            self.step(world, arm=self._arm_action(world, p_t, R_t), torso=torso, base=base)
+            err = float(np.linalg.norm(pos - self._grip_pose(world)[0]))
+            if stop is not None and stop():
+                break
+            if t >= 1.0 and err < tol:
+                break
+        return err
+
+    def move_joints(
+        self,
+        world: World,
+        q: np.ndarray,
+        torso: float | None = None,
+        roll: float | None = None,
+        speed: float | None = None,
+        stop: Callable[[], bool] | None = None,
+    ) -> float:
+        """Track a joint-space path to the arm posture ``q`` (an IK solution), base roll and torso alongside."""
+        ac = self.pc(world)["arm"]
+        q0 = world.d.qpos[world._arm_qadr].copy()
+        speed = float(speed or ac["joint_speed"])
+        n = max(2, int(math.ceil(float(np.max(np.abs(q - q0))) / speed / world.env.control_timestep)))
+        bp0, bR0 = self._base_frame(world)
+        xy = bp0[:2] + (roll or 0.0) * bR0[:2, 0]
+        yaw = world.base_pose()[2]
+        bc = self.pc(world)["base"]
+        for k in range(n + ac["joint_settle_steps"]):
+            t = min(1.0, (k + 1) / n)
+            x, y, yw = world.base_pose()
+            e = _rz(-yw)[:2, :2] @ (xy - np.array([x, y]))
+            w = float(np.clip(bc["kp_yaw"] * _wrap(yaw - yw), -bc["max_turn"], bc["max_turn"]))
+            base = np.array([*np.clip(bc["kp"] * e, -bc["arm_speed"], bc["arm_speed"]), w])
+            self.step(world, arm=np.zeros(6), torso=torso, base=base, arm_q=q0 + t * (q - q0))
+            if stop is not None and stop():
+                break
+        return float(np.max(np.abs(world.d.qpos[world._arm_qadr] - q)))
+
+    def _plan(
+        self,
+        world: World,
+        point: np.ndarray,
+        axis: np.ndarray | None,
+        label: str,
+        roll: bool = True,
+        fingers: np.ndarray | None = None,
+    ):
+        """Kinematic IK check of a reach from the robot's pose now: (roll, torso, arm q, grip R) or raise.
+
+        ``fingers``: turn the last wrist joint (about the approach axis) so the fingers close along it.
+        """
+        m, d = world.m, world.d
+        q0 = d.qpos.copy()
+        r = world.arm.solve(point, axis, roll=world.base_roll_range() if roll else (0.0, 0.0), label=label)
+        sid = self._ctx(world)["site"]
+        if fingers is not None:
+            j7 = world._arm_qadr[6]
+            lo, hi = m.jnt_range[m.joint("robot0_joint7").id]
+
+            def misalign() -> float:
+                return abs(float(d.site_xmat[sid].reshape(3, 3)[:, 0] @ fingers))
+
+            X = d.site_xmat[sid].reshape(3, 3)
+            u = fingers - (fingers @ X[:, 2]) * X[:, 2]
+            ang = math.atan2(float(np.cross(X[:, 0], u) @ X[:, 2]), float(X[:, 0] @ u))
+            base_q = float(d.qpos[j7])
+            best, score = base_q, misalign()
+            for cand in (ang, -ang, ang - math.pi, ang + math.pi, -ang - math.pi, -ang + math.pi):
+                if lo <= base_q + cand <= hi:
+                    d.qpos[j7] = base_q + cand
+                    mujoco.mj_kinematics(m, d)
+                    if misalign() > score + 1e-6:
+                        best, score = base_q + cand, misalign()
+            d.qpos[j7] = best
+            mujoco.mj_kinematics(m, d)
+            r.q[-1] = best
+        R = d.site_xmat[sid].reshape(3, 3).copy()
+        d.qpos[:] = q0
+        mujoco.mj_kinematics(m, d)
+        world.reach_trace.append(r)
+        if not r.ok(world.arm.tolerance):
+            raise Failure("TargetOutOfRange", f"the arm cannot reach {label} ({r.residual:.2f} m short)")
+        return float(r.q[0]), float(r.q[1]), r.q[2:].copy(), R
+
+    def _posture(self, world: World, q_arm: np.ndarray | None) -> None:
+        osc = self._ctx(world)["osc"]
+        if not hasattr(osc, "_beast_initial_joint"):
+            osc._beast_initial_joint = np.array(osc.initial_joint, dtype=float)
+        osc.initial_joint = osc._beast_initial_joint if q_arm is None else np.asarray(q_arm, dtype=float)
+
+    def go_carry(self, world: World, home_xy: np.ndarray | None = None) -> None:
+        """Back to the carry pose (base frame), torso down; the held object keeps its grasp orientation."""
+        ctx = self._ctx(world)
+        lp, lR = ctx["carry"]
+        hold_R = getattr(world, "_physics_hold_R", None)
+        bp, bR = self._base_frame(world)
+        roll = None
+        if home_xy is not None:
+            roll = float(bR[:2, 0] @ (home_xy - bp[:2]))
+        self._posture(world, None)
+        g, _ = self._grip_pose(world)
+        up = g + np.array([0.0, 0.0, 0.0])
+        up[2] = max(g[2], (bp + bR @ lp)[2])
+        R = bR @ (hold_R if hold_R is not None else lR)
+        if up[2] > g[2] + 0.01:
+            self.move_grip(world, up, R, max_steps=self.pc(world)["arm"]["max_steps"] // 2)
+        bp, bR = self._base_frame(world)
+        self.move_grip(world, bp + bR @ lp, R, torso=0.0, roll=roll)
+        # then the carry posture itself, in joint space: every reach starts from the same arm posture
+        carry_q = np.asarray(world.cfg["robot"]["arm_carry_qpos"], dtype=float)
+        if float(np.max(np.abs(world.d.qpos[world._arm_qadr] - carry_q))) > 0.05:
+            self.move_joints(world, carry_q, torso=0.0)
+            if world.held is not None:
+                _, bR = self._base_frame(world)
+                world._physics_hold_R = bR.T @ self._grip_pose(world)[1]
+        self.hold(world, 2)
+
+    # -- contacts ----------------------------------------------------------------------------
+    def _pad_contacts(self, world: World, bodies: set[int]) -> tuple[bool, bool]:
+        """Whether each finger pad touches a geom of one of ``bodies`` (root-body subtrees)."""
+        m, d = world.m, world.d
+        pads = self._ctx(world)["pads"]
+        hit = [False, False]
+        for i in range(d.ncon):
+            c = d.contact[i]
+            for k, pad in enumerate(pads):
+                other = c.geom2 if c.geom1 == pad else c.geom1 if c.geom2 == pad else -1
+                if other >= 0 and self._root_in(m, int(m.geom_bodyid[other]), bodies):
+                    hit[k] = True
+        return hit[0], hit[1]
+
+    @staticmethod
+    def _root_in(m: mujoco.MjModel, b: int, bodies: set[int]) -> bool:
+        while b > 0:
+            if b in bodies:
+                return True
+            b = int(m.body_parentid[b])
+        return False
+
+    def _touches(self, world: World, bodies: set[int], exclude_hand: bool = True) -> bool:
+        """Whether anything but the hand touches ``bodies``."""
+        m, d = world.m, world.d
+        hand = self._ctx(world)["hand_bodies"]
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+            for a, b in ((b1, b2), (b2, b1)):
+                if self._root_in(m, a, bodies) and not self._root_in(m, b, bodies):
+                    if exclude_hand and b in hand:
+                        continue
+                    return True
+        return False
+
+    def _finger_opening(self, world: World) -> float:
+        q = world.d.qpos[world._finger_qadr]
+        return float(q[0] - q[1])
+
+    def _gripper(self, world: World, close: bool, n: int | None = None) -> None:
+        self._grip = 1.0 if close else -1.0
+        self.hold(world, int(n or self.pc(world)["grasp"]["close_steps"]))
+
+    # -- weld assist -------------------------------------------------------------------------
+    def _weld(self, world: World, body: int, torque: bool = True) -> None:
+        """Switch on the grasp weld of ``body`` at the relative pose it has to the hand now.
+
+        ``torque=False`` holds only the grasp point (a door or lever turns about it in the hand).
+        """
+        ctx = self._ctx(world)
+        m, d = world.m, world.d
+        eq = ctx["welds"].get(body)
+        if eq is None:
+            return
+        e = ctx["eef"]
+        p1, R1 = d.xpos[e], d.xmat[e].reshape(3, 3)
+        p2, q2 = d.xpos[body], d.xquat[body]
+        q1 = d.xquat[e]
+        rel_q = np.zeros(4)
+        q1inv = np.zeros(4)
+        mujoco.mju_negQuat(q1inv, q1)
+        mujoco.mju_mulQuat(rel_q, q1inv, q2)
+        g = d.site_xpos[ctx["site"]]
+        R2 = d.xmat[body].reshape(3, 3)
+        m.eq_data[eq, 0:3] = R2.T @ (g - p2)  # anchor: the grip point, on the grasped body
+        m.eq_data[eq, 3:6] = R1.T @ (g - p1)  # the same point on the hand
+        m.eq_data[eq, 6:10] = rel_q
+        m.eq_data[eq, 10] = 1.0 if torque else 0.0
+        d.eq_active[eq] = 1
+        world._physics_weld = eq
+
+    def _unweld(self, world: World) -> None:
+        eq = getattr(world, "_physics_weld", None)
+        if eq is not None:
+            world.d.eq_active[eq] = 0
+        world._physics_weld = None
+
+    # -- Motion: base ------------------------------------------------------------------------
+    def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
+        self._drive(world, pose)
+
+    def _drive(self, world: World, pose: tuple[float, float, float], strict: bool = True, plan: bool = True) -> None:
+        self._ctx(world)
+        bc = self.pc(world)["base"]
+        path = plan_path(world, world.base_pose(), pose) if plan else [pose]
+        if path is None:  # boxed in by an open door: the fixtures' floor plan alone (the leaf may be pushed)
+            path = plan_path(world, world.base_pose(), pose, doors=False)
+        if path is None:
+            if not strict:
+                return
+            raise Failure("UnsupportedNavigation", "no collision-free way there over the floor plan")
+        ctx = self._ctx(world)
+        lp, _ = ctx["carry"]
+        hold_R = getattr(world, "_physics_hold_R", None)
+        lR = hold_R if hold_R is not None else ctx["carry"][1]
+        vmax, wmax = float(bc["max_speed"]), float(bc["max_turn"])
+        steps = 0
+        for i, wp in enumerate(path):
+            last = i == len(path) - 1
+            tol = bc["tolerance"] if last else bc["waypoint_tolerance"]
+            best, since = np.inf, 0
+            while steps < bc["max_steps"]:
+                x, y, yaw = world.base_pose()
+                e = _rz(-yaw)[:2, :2] @ np.array([wp[0] - x, wp[1] - y])
+                eyaw = _wrap(wp[2] - yaw)
+                if np.linalg.norm(e) < tol and (not last or abs(eyaw) < bc["yaw_tolerance"]):
+                    break
+                score = float(np.linalg.norm(e) + 0.3 * abs(eyaw))
+                best, since = (score, 0) if score < best - 0.005 else (best, since + 1)
+                if since > bc["stall_steps"]:  # pushing against something: no progress
+                    break
+                v = bc["kp"] * e
+                nv = np.linalg.norm(v)
+                if nv > vmax:
+                    v *= vmax / nv
+                w = float(np.clip(bc["kp_yaw"] * eyaw, -wmax, wmax))
+                bp, bR = self._base_frame(world)
+                self.step(world, arm=self._arm_action(world, bp + bR @ lp, bR @ lR), base=np.array([v[0], v[1], w]))
+                steps += 1
+        self.hold(world, bc["stop_steps"])
+        x, y, yaw = world.base_pose()
+        miss = math.hypot(pose[0] - x, pose[1] - y)
+        turn = abs(_wrap(pose[2] - yaw))
+        if miss <= bc["tolerance"] * 1.5 and turn <= bc["yaw_tolerance"] * 1.5:
+            return
+        base = {world._base_bid, *[b for b in range(world.m.nbody) if world.m.body(b).name.startswith("mobilebase0")]}
+        if miss <= bc["blocked_tolerance"] and turn <= 3 * bc["yaw_tolerance"] and self._touches(world, base):
+            return  # against the fixture it drove to (or its neighbour): as close as the base gets
+        if not strict:
+            return
+        raise Failure("UnsupportedNavigation", f"the base stopped {miss:.2f} m short (blocked on the way)")
+
+    # -- Motion: grasping --------------------------------------------------------------------
+    def _grasp_target(self, world: World, obj: str) -> tuple[np.ndarray, np.ndarray]:
+        """Grip point and finger direction for a top-down grasp of ``obj``."""
+        gc = self.pc(world)["grasp"]
+        m, d = world.m, world.d
+        p = st.object_pos(world, obj)
+        e = st.object_extent(world, obj)
+        x, y, yaw = world.base_pose()
+        sym = instance_symbol(obj)
+        top = p[2] + e.top
+        if sym in RINGS:
+            t = float(world.cfg["objects"][sym].get("t", 0.012)) if sym != "tape" else 0.012
+            radial = np.array([x - p[0], y - p[1], 0.0])
+            radial /= max(np.linalg.norm(radial), 1e-9)
+            r = e.radius if sym != "mug" else float(world.cfg["objects"]["mug"]["r"])
+            if sym == "cup":  # a cup is upside down: its wall is taken from the top near the rim
+                pass
+            point = p + radial * (r - t / 2)
+            point[2] = top - min(gc["depth"], 0.6 * e.height)
+            return point, radial
+        # the narrow horizontal side of the collision geoms' boxes
+        pts = []
+        for g in world.contact_geoms[obj]:
+            c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+            R = d.geom_xmat[g].reshape(3, 3)
+            for s in np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).T.reshape(-1, 3):
+                pts.append(d.geom_xpos[g] + R @ (c + s * h))
+        pts = np.array(pts)
+        best, width = None, np.inf
+        for a in np.linspace(0, math.pi, 12, endpoint=False):
+            u = np.array([math.cos(a), math.sin(a), 0.0])
+            w = float(np.ptp(pts @ u))
+            if w < width:
+                best, width = u, w
+        if width > gc["max_width"]:
+            raise Failure("ObjectNotPickedUp", f"the {obj} is too wide for the gripper ({width:.2f} m)")
+        centre = (pts.max(0) + pts.min(0)) / 2
+        point = np.array([centre[0], centre[1], top - min(gc["depth"], 0.5 * e.height)])
+        point[2] = max(point[2], p[2] + e.bottom + gc["floor_clearance"])
+        return point, best
+
+    def _align(self, world: World, u: np.ndarray) -> np.ndarray:
+        """``down_grip(u)`` or ``down_grip(-u)``, whichever is nearer the gripper's yaw now."""
+        _, R = self._grip_pose(world)
+        return down_grip(u) if float(R[:, 0] @ u) >= 0 else down_grip(-u)
+
+    def _joint_reach(
+        self,
+        world: World,
+        point: np.ndarray,
+        axis: np.ndarray | None,
+        label: str,
+        roll: bool = True,
+        speed: float | None = None,
+        stop: Callable[[], bool] | None = None,
+        fingers: np.ndarray | None = None,
+    ) -> tuple[float, np.ndarray]:
+        """IK from the pose now, then a joint-space path there; returns (torso, grip orientation of the solution)."""
+        r, torso, q, R = self._plan(world, point, axis, label, roll=roll, fingers=fingers)
+        self.move_joints(world, q, torso=torso, roll=r if roll else None, speed=speed, stop=stop)
+        return torso, R
+
+    def _take(
+        self,
+        world: World,
+        bodies: set[int],
+        point: np.ndarray,
+        R: np.ndarray,
+        label: str,
+        pre: np.ndarray,
+        axis: np.ndarray | None = None,
+    ) -> bool:
+        """Open, go to ``pre`` then ``point``, close; True when both pads touch ``bodies`` and the hand is stopped.
+
+        With ``axis`` (a sideways approach: handles) both legs are joint-space paths to IK postures,
+        else (top-down) the OSC moves the grip with orientation ``R``.
+        """
+        gc = self.pc(world)["grasp"]
+        self._grip = -1.0
+        if axis is not None:
+            u = R[:, 0]
+            self._joint_reach(world, pre, axis, f"before {label}", fingers=u)
+            speed = self.pc(world)["arm"]["joint_approach_speed"]
+            self._joint_reach(world, point, axis, label, roll=False, speed=speed, fingers=u)
+        else:
+            self.move_grip(world, pre, R, torso=self._torso_goal, roll=self._roll_goal)
+            self.move_grip(world, point, R, speed=gc["approach_speed"], torso=self._torso_goal)
+        self._gripper(world, close=True)
+        a, b = self._pad_contacts(world, bodies)
+        return a and b and self._finger_opening(world) > gc["min_opening"]
+
+    def grasp(self, world: World, obj: str) -> None:
+        self._unweld(world)
+        gc = self.pc(world)["grasp"]
+        home = np.array(world.base_pose()[:2])
+        point, u = self._grasp_target(world, obj)
+        R = self._align(world, u)
+        pre = point + np.array([0.0, 0.0, gc["pre_height"]])
+        roll, torso, q_arm, _ = self._plan(world, point, DOWN, obj)
+        self._plan(world, pre, DOWN, f"above the {obj}")
+        self._posture(world, q_arm)
+        self._torso_goal, self._roll_goal = torso, roll
+        body = world.env.movable_body_ids[obj]
+        z0 = float(st.object_pos(world, obj)[2])
+        ok = self._take(world, {body}, point, R, obj, pre)
+        if ok:  # probe lift: the fingers alone must carry it
+            g, _ = self._grip_pose(world)
+            self.move_grip(world, g + np.array([0.0, 0.0, gc["probe_lift"]]), R, speed=gc["approach_speed"])
+            rise = float(st.object_pos(world, obj)[2]) - z0
+            a, b = self._pad_contacts(world, {body})
+            ok = a and b and rise > 0.6 * gc["probe_lift"]
+        if not ok:
+            self._gripper(world, close=False)
+            g, _ = self._grip_pose(world)
+            self.move_grip(world, g + np.array([0.0, 0.0, gc["pre_height"]]), R)
+            self.go_carry(world, home)
+            raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} slipped (no two-finger hold)")
+        self._weld(world, body)  # weld assist: only after the two-finger hold lifted it
+        world.held = obj
+        bp, bR = self._base_frame(world)
+        world._physics_hold_R = bR.T @ R
+        g, _ = self._grip_pose(world)
+        self.move_grip(world, g + np.array([0.0, 0.0, gc["lift"]]), R)
+        self.go_carry(world, home)
+        if st.is_holding(world) is None:
+            self._unweld(world)
+            world.held = None
+            raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way up")
+
+    # -- placing -----------------------------------------------------------------------------
+    def _offset(self, world: World, obj: str) -> np.ndarray:
+        """The held object's position minus the grip site's (world)."""
+        return st.object_pos(world, obj) - self._grip_pose(world)[0]
+
+    def _hold_R(self, world: World) -> np.ndarray:
+        _, bR = self._base_frame(world)
+        return bR @ world._physics_hold_R
+
+    def _entry(self, world: World, pos: np.ndarray) -> np.ndarray | None:
+        """For a spot inside a container: the grip point in front of its opening at the spot's height."""
+        for name in st.CONTAINERS:
+            reg = st.fixture_region(world, name)
+            if reg is not None and name in world.env.fixtures and reg.contains(pos, margin=0.02):
+                loc = reg.local(pos)
+                out = reg.to_world(np.array([reg.half[0] + self.pc(world)["place"]["entry_out"], loc[1], loc[2]]))
+                return out + (pos - pos)  # same height as the spot
+        return None
+
+    def can_release(self, world: World, obj: str, pos: np.ndarray) -> bool:
+        m, d = world.m, world.d
+        off = self._offset(world, obj)
+        lift = self.pc(world)["place"]["lift"]
+        q0 = d.qpos.copy()
+        r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), DOWN, roll=world.base_roll_range())
+        d.qpos[:] = q0
+        mujoco.mj_kinematics(m, d)
+        return r.ok(world.arm.tolerance)
+
+    def release(self, world: World, obj: str, pos: np.ndarray) -> None:
+        pc = self.pc(world)["place"]
+        home = np.array(world.base_pose()[:2])
+        off = self._offset(world, obj)
+        R = self._hold_R(world)
+        goal = pos - off
+        above = goal + np.array([0.0, 0.0, pc["lift"]])
+        entry = self._entry(world, pos)
+        roll, torso, q_arm, _ = self._plan(world, above, DOWN, f"the spot for {obj}")
+        self._posture(world, q_arm)
+        body = world.env.movable_body_ids[obj]
+        if entry is not None:  # through the opening: in at the spot's height, then over the spot
+            e = entry - off + np.array([0.0, 0.0, pc["lift"]])
+            self.move_grip(world, e + np.array([0.0, 0.0, pc["clearance"]]), R, torso=torso, roll=roll)
+            self.move_grip(world, e, R, torso=torso)
+            self.move_grip(world, above, R, torso=torso, speed=pc["speed"])
+        else:
+            self.move_grip(world, above + np.array([0.0, 0.0, pc["clearance"]]), R, torso=torso, roll=roll)
+            self.move_grip(world, above, R, torso=torso, speed=pc["speed"])
+        if st.is_holding(world) is None:
+            self._unweld(world)
+            world.held = None
+            raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way to the spot")
+        self.move_grip(
+            world, goal, R, torso=torso, speed=pc["speed"], stop=lambda: self._touches(world, {body}), tol=0.005
+        )
+        self._unweld(world)
+        self._gripper(world, close=False)
+        world.held = None
+        world._physics_hold_R = None
+        g, _ = self._grip_pose(world)
+        if entry is not None:
+            self.move_grip(world, g + np.array([0.0, 0.0, 0.02]), R, torso=torso)
+            self.move_grip(world, entry - off + np.array([0.0, 0.0, pc["lift"] + 0.02]), R, torso=torso)
+        else:
+            self.move_grip(world, g + np.array([0.0, 0.0, pc["retract"]]), R, torso=torso)
+        self.go_carry(world, home)
+        self.hold(world, pc["rest_steps"])
+        rest = st.object_pos(world, obj)
+        off_xy = float(np.linalg.norm((rest - pos)[:2]))
+        if (
+            st.location_of(world, obj) is None
+            or off_xy > pc["rest_tolerance"]
+            or abs(rest[2] - pos[2]) > pc["rest_tolerance"]
+        ):
+            raise Failure("TargetInaccessible", f"the {obj} came to rest {off_xy:.2f} m off the spot")
+
+    # -- articulations -----------------------------------------------------------------------
+    def _site_path(
+        self, world: World, joint: str, values: np.ndarray, site: str
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The site's position and its body's rotation at each joint value (model axis and origin)."""
+        m, d = world.m, world.d
+        adr = m.jnt_qposadr[m.joint(joint).id]
+        q0 = float(d.qpos[adr])
+        sid = m.site(site).id
+        out = []
+        for v in values:
+            d.qpos[adr] = v
+            mujoco.mj_kinematics(m, d)
+            out.append((d.site_xpos[sid].copy(), d.xmat[m.site_bodyid[sid]].reshape(3, 3).copy()))
+        d.qpos[adr] = q0
+        mujoco.mj_kinematics(m, d)
+        return out
+
+    def _handle_grip(self, world: World, joint: str, Rb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Grip orientation for a handle: pointing into the closed face, fingers across the bar."""
+        m = world.m
+        fixture = next(n for n, fx in world.env.fixtures.items() if joint.startswith(fx.naming_prefix))
+        Rf = world.d.xmat[world.env.fixture_body_ids[fixture]].reshape(3, 3)
+        jid = m.joint(joint).id
+        normal = Rf[:, 0].copy()
+        if m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE:
+            # a drawer's pull bar is horizontal and low: fingers close vertically, the hand tilted down onto it
+            tilt = math.radians(self.pc(world)["articulation"]["drawer_tilt_deg"])
+            z = -normal * math.cos(tilt) - np.array([0.0, 0.0, 1.0]) * math.sin(tilt)
+            x = np.cross(z, np.cross(np.array([0.0, 0.0, 1.0]), z))
+            x /= max(np.linalg.norm(x), 1e-9)
+            return np.column_stack([x, np.cross(z, x), z]), -z
+        if abs(float(world.d.xaxis[jid][2])) > 0.9:  # a door: its face turns with it
+            normal = Rb[:, 0].copy()
+            normal[2] = 0.0
+            normal /= max(np.linalg.norm(normal), 1e-9)
+        x = Rb[:, 1].copy()  # door bar (vertical) and lever (along the normal): across, horizontally
+        x[2] = 0.0
+        x /= max(np.linalg.norm(x), 1e-9)
+        z = -normal
+        return np.column_stack([x, np.cross(z, x), z]), normal
+
+    def _part_motion(self, world: World, joint: str, values: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The rigid motion (R, t: p -> R p + t) of the joint's body from its pose now to each value."""
+        m, d = world.m, world.d
+        jid = m.joint(joint).id
+        adr, body = m.jnt_qposadr[jid], m.jnt_bodyid[jid]
+        q0 = float(d.qpos[adr])
+        x0, R0 = d.xpos[body].copy(), d.xmat[body].reshape(3, 3).copy()
+        out = []
+        for v in values:
+            d.qpos[adr] = v
+            mujoco.mj_kinematics(m, d)
+            R = d.xmat[body].reshape(3, 3) @ R0.T
+            out.append((R, d.xpos[body] - R @ x0))
+        d.qpos[adr] = q0
+        mujoco.mj_kinematics(m, d)
+        return out
+
+    @staticmethod
+    def _carry_base(R: np.ndarray, t: np.ndarray, pose: tuple[float, float, float]) -> tuple[float, float, float]:
+        p = R @ np.array([pose[0], pose[1], 0.0]) + t
+        return float(p[0]), float(p[1]), _wrap(pose[2] + math.atan2(R[1, 0], R[0, 0]))
+
+    def actuate(self, world: World, joint: str, value: float, site: str) -> None:
+        """Grasp the handle at ``site`` and follow it while ``joint`` goes to ``value``.
+
+        A door or drawer carries the robot with it: the base moves with the part's rigid motion
+        (an orbit about the hinge axis, a shift along the slide), so the handle keeps its pose in
+        the base frame while the arm holds it; a lever (horizontal axis) is followed by the arm.
+        Closing starts from where that motion puts the robot for the part's angle now.
+        """
+        ac = self.pc(world)["articulation"]
+        m, d = world.m, world.d
+        if world.held is not None:
+            raise Failure("AlreadyHoldingObject", f"the hand holds the {world.held}; it cannot take the handle")
+        jid = m.joint(joint).id
+        adr = m.jnt_qposadr[jid]
+        fixture = next(n for n, fx in world.env.fixtures.items() if joint.startswith(fx.naming_prefix))
+        fx = world.env.fixtures[fixture]
+        spec = fx.joint_specs_local[joint.removeprefix(fx.naming_prefix)]
+        home = world.base_pose()
+        start = float(d.qpos[adr])
+        carries = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE or abs(float(d.xaxis[jid][2])) > 0.9
+        if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
+            # world.approach_pose is the pose in front of the closed part; carry it to the part now
+            Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
+            orbit = self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture))
+            for wp in reversed(self._door_route(world, fixture, home, orbit)):
+                self._go(world, wp)
+            self._drive(world, orbit)
+        body = int(m.jnt_bodyid[jid])
+        p0, Rb0 = self._site_path(world, joint, np.array([start]), site)[0]
+        R0, normal = self._handle_grip(world, joint, Rb0)
+        point = p0 - normal * ac["depth"]
+        pre = point + normal * ac["pre_distance"]
+        self._plan(world, point, -normal, site)
+        self._plan(world, pre, -normal, f"before {site}")
+        if not self._take(world, {body}, point, R0, site, pre, axis=-normal):
+            self._let_go(world, R0, normal, np.array(home[:2]))
+            raise Failure("TargetOutOfRange", f"the gripper could not take {site} (no two-finger hold)")
+        self._weld(world, body, torque=False)  # assist: only after the two-finger hold
+        self._moving = int(adr)
+        g0, Rg0 = self._grip_pose(world)
+        b0 = world.base_pose()
+        q_hold = world.d.qpos[world._arm_qadr].copy()
+        torso = self._torso(world)
+        for R, t in self._part_motion(world, joint, np.linspace(start, value, int(ac["waypoints"]) + 1))[1:]:
+            if carries:  # the base carries the arm along with the part; the arm keeps its posture
+                base = self._carry_base(R, t, b0)
+                if world.base_collides(*base) == "wall":
+                    break
+                self._track_base(world, base, q_hold, torso, ac["max_steps"])
+            else:
+                try:
+                    self._joint_reach(world, R @ g0 + t, None, f"{site} on its arc", roll=False)
+                except Failure:
+                    break  # the handle has left the reach: let go here
+        self.hold(world, 4)
+        if self._moving in world.joint_targets:  # the detent takes the lever where the hand left it
+            world.joint_targets[self._moving] = float(d.qpos[adr])
+        self._moving = None
+        self._unweld(world)
+        self._gripper(world, close=False)
+        _, Rg = self._grip_pose(world)
+        g, _ = self._grip_pose(world)
+        self.move_grip(world, g - Rg[:, 2] * ac["pre_distance"], Rg, torso=torso)
+        self.go_carry(world)
+        if carries:  # back off the leaf, then back where it started (or as near as the door leaves room)
+            for wp in self._door_route(world, fixture, home, world.base_pose()):
+                self._go(world, wp)
+            self._go(world, free_near(world, home))
+        self._check_joint(world, joint, start, value)
+
+    def _door_route(self, world: World, fixture: str, home: tuple, here: tuple) -> list[tuple[float, float, float]]:
+        """Waypoints from ``here`` (beside an open door's leaf, where the door took the robot) to in
+        front of ``home``: back off, round the leaf's free edge, then a straight run in along home's
+        heading (the leaf stays beside that run). A drawer only needs the run."""
+        ac = self.pc(world)["articulation"]
+        x, y, yaw = here
+        route = []
+        leaves = [(a, b) for name, a, b in door_segments(world) if name == fixture]
+        if leaves:
+            a, b = leaves[0]
+            along = (b - a) / max(float(np.linalg.norm(b - a)), 1e-9)
+            back = (x - ac["back_off"] * math.cos(yaw), y - ac["back_off"] * math.sin(yaw), yaw)
+            route.append(back)
+            tip = b + along * ac["round_edge"]
+            route.append((float(tip[0]), float(tip[1]), home[2]))
+        run = ac["approach_run"]
+        route.append((home[0] - run * math.cos(home[2]), home[1] - run * math.sin(home[2]), home[2]))
+        return route
+
+    def _go(self, world: World, pose: tuple) -> None:
+        """Drive to a designed waypoint (no planner), as far as physics lets the base."""
+        try:
+            self._drive(world, pose, strict=False, plan=False)
+        except Failure:
+            pass
+
+    def _track_base(self, world: World, pose: tuple, q: np.ndarray, torso: float, max_steps: int) -> None:
+        """Drive the base to ``pose`` with the arm held at posture ``q``."""
+        bc = self.pc(world)["base"]
+        for _ in range(max_steps):
+            x, y, yaw = world.base_pose()
+            e = _rz(-yaw)[:2, :2] @ np.array([pose[0] - x, pose[1] - y])
+            ey = _wrap(pose[2] - yaw)
+            if np.linalg.norm(e) < self.pc(world)["articulation"]["tolerance"] and abs(ey) < bc["yaw_tolerance"]:
+                break
+            w = float(np.clip(bc["kp_yaw"] * ey, -bc["max_turn"], bc["max_turn"]))
+            base = np.array([*np.clip(bc["kp"] * e, -bc["arm_speed"], bc["arm_speed"]), w])
+            self.step(world, arm=np.zeros(6), torso=torso, base=base, arm_q=q)
+
+    @staticmethod
+    def _compose_inv(R: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return R.T, -R.T @ t
+
+    def _let_go(self, world: World, R: np.ndarray, normal: np.ndarray, home: np.ndarray) -> None:
+        self._grip = -1.0
+        g, _ = self._grip_pose(world)
+        self.move_grip(world, g + normal * self.pc(world)["articulation"]["pre_distance"], R)
+        self.go_carry(world, home)
+
+    def _check_joint(self, world: World, joint: str, start: float, value: float) -> None:
+        """The joint must have gone past its threshold (a third of its travel, as ``state.is_open``)."""
+        q = float(world.d.joint(joint).qpos[0])
+        fixture = next(n for n, fx in world.env.fixtures.items() if joint.startswith(fx.naming_prefix))
+        fx = world.env.fixtures[fixture]
+        local = joint.removeprefix(fx.naming_prefix)
+        spec = fx.joint_specs_local[local]
+        third = abs(spec.open - spec.closed) / 3
+        want_open = abs(value - spec.closed) > abs(value - spec.open)
+        reached = abs(q - spec.closed) > third if want_open else abs(q - spec.closed) <= third
+        if local == "lever_hinge":
+            mid = (spec.open + spec.closed) / 2
+            reached = (q > mid) == (value > mid)
+        if not reached:
+            raise Failure("TargetInaccessible", f"the {fixture} did not follow ({q:.2f} of {value:.2f}): blocked")
+
+    def press(self, world: World, joint: str, travel: float, site: str) -> None:
+        """Push the button at ``site`` with the closed fingertips until its joint ``joint`` travels."""
+        tc = self.pc(world)["toggle"]
+        m, d = world.m, world.d
+        home = np.array(world.base_pose()[:2])
+        f = facing(world)
+        target = d.site(site).xpos.copy()
+        self._plan(world, target, f, site)
+        jadr = m.jnt_qposadr[m.joint(joint).id]
+        self._grip = 1.0
+        pre = target - f * tc["pre_distance"]
+        self._joint_reach(world, pre, f, f"before {site}")
+        pressed = [0.0]
+        button = {int(m.jnt_bodyid[m.joint(joint).id])}
+        touched = [False]
+
+        def done() -> bool:  # the joint has travelled, or the fingertips are on the button itself
+            pressed[0] = max(pressed[0], float(d.qpos[jadr]))
+            touched[0] = touched[0] or self._hand_touches(world, button)
+            return pressed[0] >= tc["travel_fraction"] * travel
+
+        try:
+            self._joint_reach(world, target + f * tc["push"], f, site, roll=False, speed=tc["joint_speed"], stop=done)
+        except Failure:
+            self._joint_reach(world, target, f, site, roll=False, speed=tc["joint_speed"], stop=done)
+        self.hold(world, 2)
+        done()
+        self.move_grip(world, self._grip_pose(world)[0] - f * tc["pre_distance"], self._grip_pose(world)[1])
+        self.go_carry(world, home)
+        if pressed[0] < tc["travel_fraction"] * travel and not touched[0]:
+            raise Failure("TargetOutOfRange", f"the fingertip did not push {site} in ({pressed[0]:.3f} m)")
+
+    def reach(self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None) -> None:
+        """Send the gripper to ``point``: touch a switch (closed fingertips), or hold the held object over it."""
+        tc = self.pc(world)["toggle"]
+        home = np.array(world.base_pose()[:2])
+        held = world.held
+        if held is not None and axis is not None and axis[2] < -0.9:  # pour / fill / clean: held object over it
+            off = self._offset(world, held)
+            R = self._hold_R(world)
+            goal = point - off
+            roll, torso, q_arm, _ = self._plan(world, goal, DOWN, label)
+            self._posture(world, q_arm)
+            self.move_grip(world, goal + np.array([0.0, 0.0, 0.05]), R, torso=torso, roll=roll)
+            self.move_grip(world, goal, R, torso=torso)
+            self.hold(world, tc["hold_steps"])
+            p = st.object_pos(world, held)
+            ok = np.linalg.norm((p - point)[:2]) < tc["over_tolerance"] and abs(p[2] - point[2]) < tc["over_tolerance"]
+            self.go_carry(world, home)
+            if not ok:
+                raise Failure("TargetOutOfRange", f"the {held} did not get {label}")
+            return
+        self._plan(world, point, axis, label)
+        self._grip = 1.0
+        z = axis if axis is not None else facing(world)
+        self._joint_reach(world, point - z * tc["pre_distance"], axis, f"before {label}")
+        touched = [False]
+
+        def touch() -> bool:  # the fingertips on the switch's fixture (a contact near the point)
+            touched[0] = touched[0] or self._hand_contact_near(world, point, tc["touch_radius"])
+            return touched[0]
+
+        self._joint_reach(world, point, axis, label, roll=False, speed=tc["joint_speed"], stop=touch)
+        err = float(np.linalg.norm(self._grip_pose(world)[0] - point))
+        g, Rg = self._grip_pose(world)
+        self.move_grip(world, g - z * tc["pre_distance"], Rg)
+        self.go_carry(world, home)
+        if not touched[0] and err > world.arm.tolerance * 2:
+            raise Failure("TargetOutOfRange", f"the fingertip did not get to {label} ({err:.2f} m short)")
+
+    def _hand_touches(self, world: World, bodies: set[int]) -> bool:
+        m, d = world.m, world.d
+        hand = self._ctx(world)["hand_bodies"]
+        for i in range(d.ncon):
+            b1, b2 = int(m.geom_bodyid[d.contact[i].geom1]), int(m.geom_bodyid[d.contact[i].geom2])
+            if (b1 in hand and b2 in bodies) or (b2 in hand and b1 in bodies):
+                return True
+        return False
+
+    def _hand_contact_near(self, world: World, point: np.ndarray, radius: float) -> bool:
+        m, d = world.m, world.d
+        hand = self._ctx(world)["hand_bodies"]
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+            if (b1 in hand) != (b2 in hand) and np.linalg.norm(c.pos - point) < radius:
+                return True
+        return False
+
+
+def _yaw_of(R: np.ndarray) -> float:
+    R = np.asarray(R).reshape(3, 3)
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+def _rot_vec(v: np.ndarray) -> np.ndarray:
+    """Rotation matrix of an axis-angle vector."""
+    ang = float(np.linalg.norm(v))
+    if ang < 1e-9:
+        return np.eye(3)
+    q = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(q, v / ang, ang)
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, q)
+    return R.reshape(3, 3)

@@ -1,0 +1,145 @@
+"""Physics fidelity: each implemented skill, driven by the robot's controllers, on a fixed scene.
+
+Every assertion reads MuJoCo state back (predicates, joint qpos, contacts, weld activity). One
+world per module; each test resets it to the scene it needs.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+SCENE = """
+powered: true
+seed: 7
+fixtures:
+  table: {slot: 1, colour: white}
+  fridge: {slot: 4}
+objects:
+  - {id: milk, on: fridge}
+  - {id: cup, on: table}
+  - {id: apple, under: cup}
+  - {id: mug, on: counter}
+  - {id: bread, on: counter}
+  - {id: bowl, on: table}
+  - {id: lemon, on: color_changer}
+"""
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory):
+    from sim.world import World
+
+    path = tmp_path_factory.mktemp("scene") / "kitchen.yaml"
+    path.write_text(SCENE)
+    w = World(path, fidelity="physics", camera_size=32)
+    w.spec_path = path
+    return w
+
+
+def do(world, *plan):
+    out = world.execute(list(plan))
+    assert all(r.success for r in out), [(r.action, r.target, r.status, r.message) for r in out]
+    return out
+
+
+def test_physics_is_selected_and_steps_the_controllers(world):
+    from sim.physics_motion import PhysicsMotion
+
+    motion = world.skills["goto"].motion
+    assert isinstance(motion, PhysicsMotion)
+    assert set(world.env.robots[0]._action_split_indexes) >= {"right", "torso", "base", "right_gripper"}
+    world.reset(world.spec_path)
+    s0 = motion.steps
+    do(world, ("goto", "table"))
+    assert motion.steps - s0 > 10  # it drove there through control steps, not a teleport
+    x, y, yaw = world.base_pose()
+    ax, ay, ayaw = world.approach_pose("table")
+    assert math.hypot(x - ax, y - ay) < 0.05 and abs(yaw - ayaw) < 0.08
+    assert ("robot_at", "table") in world.predicates()
+
+
+def test_rotate_and_move(world):
+    world.reset(world.spec_path)
+    do(world, ("goto", "table"))
+    x0, y0, yaw0 = world.base_pose()
+    do(world, ("rotate", "left_90"))
+    x1, y1, yaw1 = world.base_pose()
+    assert abs(((yaw1 - yaw0 + math.pi) % (2 * math.pi) - math.pi) - math.pi / 2) < 0.08
+    assert math.hypot(x1 - x0, y1 - y0) < 0.05  # turned in place
+    do(world, ("move", "backward"))
+    x2, y2, _ = world.base_pose()
+    assert abs(math.hypot(x2 - x1, y2 - y1) - world.cfg["robot"]["move_step"]) < 0.05
+
+
+def test_pickup_holds_with_both_fingers_and_place_rests_on_the_table(world):
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "counter"), ("pickup", "bread"))
+    body = world.env.movable_body_ids["bread"]
+    assert world.held == "bread" and ("holding", "bread") in world.predicates()
+    assert all(motion._pad_contacts(world, {body}))  # real contact on both finger pads
+    assert world.d.eq_active[world._physics_weld] == 1  # the assist engaged only after that
+    assert st_pos(world, "bread")[2] > 0.95  # lifted off the 0.9 m counter
+    do(world, ("goto", "table"), ("place", "table"))
+    assert world.held is None and ("on", "bread", "table") in world.predicates()
+    assert not world.d.eq_active.any()
+
+
+def test_grasp_out_of_reach_is_target_out_of_range(world):
+    world.reset(world.spec_path)
+    do(world, ("goto", "counter"))
+    x, y, yaw = world.base_pose()
+    floor = np.array([x + 0.7 * math.cos(yaw), y + 0.7 * math.sin(yaw), 0.04])  # on the floor before it
+    world.set_object_pose("bread", floor)
+    arm = world.d.qpos[world._arm_qadr].copy()
+    r = world.execute([("pickup", "bread")])[0]
+    assert r.status == "TargetOutOfRange" and "cannot reach" in r.message
+    assert world.held is None and np.allclose(world.d.qpos[world._arm_qadr], arm, atol=0.05)
+
+
+def test_slipping_grasp_is_object_not_picked_up(world):
+    world.reset(world.spec_path)
+    m = world.m
+    b = world.env.movable_body_ids["bread"]
+    keep = m.body_mass[b], m.body_inertia[b].copy()
+    scale = 25.0 / m.body_mass[b]  # a 25 kg loaf: the fingers close on it but friction cannot lift it
+    m.body_mass[b] *= scale
+    m.body_inertia[b] *= scale
+    z0 = float(st_pos(world, "bread")[2])
+    try:
+        do(world, ("goto", "counter"))
+        r = world.execute([("pickup", "bread")])[0]
+    finally:
+        m.body_mass[b], m.body_inertia[b] = keep
+    assert r.status == "ObjectNotPickedUp" and "slipped" in r.message
+    assert world.held is None and not world.d.eq_active.any()  # no assist without a lifting two-finger hold
+    assert float(st_pos(world, "bread")[2]) < z0 + 0.02  # it stayed down (the fingers slid off it)
+
+
+def test_toggle_presses_a_button_and_fill_clean_pour(world):
+    world.reset(world.spec_path)
+    out = do(world, ("goto", "color_changer"), ("toggle", "button_blue"))
+    assert "lemon" in out[-1].message and ("colour", "lemon", "blue") in world.predicates()
+    do(world, ("goto", "counter"), ("pickup", "mug"), ("goto", "sink"), ("fill", "sink"), ("clean", "sink"))
+    p = set(world.predicates())
+    assert ("filled", "mug") in p and ("cleaned", "mug") in p and ("holding", "mug") in p
+
+
+def test_open_follows_the_door_arc(world):
+    world.reset(world.spec_path)
+    do(world, ("goto", "fridge"), ("open", "fridge"))
+    q = float(world.d.joint("fridge_door_hinge").qpos[0])
+    assert q < -0.55 and ("open", "fridge") in world.predicates()
+
+
+def st_pos(world, obj):
+    from sim import state as st
+
+    return st.object_pos(world, obj)
