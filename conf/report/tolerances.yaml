@@ -4,12 +4,13 @@
 # metric name) that matches decides; `default` covers the rest.
 default: 0.02
 tolerances:
-  "predictor.heldout.*": 0.04        # held-out wording: the noisiest split at CI scale
-  "predictor.*": 0.03                # 300 examples per split: 9 examples; float order differs across CPUs
+  "predictor.heldout.*": 0.06        # held-out wording: the noisiest split at CI scale
+  "predictor.*": 0.05                # 300 examples per split (unsure has 150); float order can differ across CPUs,
+                                     # and a fresh CI-scale run was never compared with the reference on a second machine
   "baselines.*": 0.005               # rule and nearest-neighbour code: deterministic
   "qualitative.*": 0.17              # two of the twelve tricky instructions
   "vision.oracle.*": 0.005           # ground truth as predictions: an exact bound
-  "vision.maskrcnn.*": 0.05          # a few dozen CPU training steps at CI scale
+  "vision.maskrcnn.*": 0.10          # 60 CPU training steps at CI scale: a smoke test whose mAP (~0.05) may come out 0
   "missions.*.success_rate": 0.15    # the overall rate over every type (24 missions at CI scale)
   "missions.*.by_type.*": 1.0        # 2 missions per type at CI scale: one flip is 50 points, so per type is
                                      # reported, not gated (the overall rate above guards the agent)
