@@ -32,7 +32,7 @@ import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 import yaml
@@ -160,7 +160,7 @@ class BeastAgent:
         self.turns = 0
         self._last_tip = -(10**6)
         self.obs: Any = None
-        self._dets: tuple[int, list] = (-1, [])
+        self._dets: tuple[Any, list] = (None, [])  # (observation, its detections): one forward pass per frame
         self._turn: Turn | None = None
         self.colours = list(self.onto.attributes["colours"])
         self.perception = perception
@@ -207,6 +207,20 @@ class BeastAgent:
             explorer_factory=factory,
             record_frames=record_frames,
             perception=perception,
+        )
+
+    def new_session(self) -> BeastAgent:
+        """A fresh agent (empty queue, history, belief) sharing this one's predictor, vision and screener."""
+        return BeastAgent(
+            self.world,
+            self.predictor,
+            self.grounder,
+            self.screener,
+            self.cfg,
+            self.onto,
+            explorer_factory=self.explorer_factory,
+            record_frames=self.record_frames,
+            perception=self.perception,
         )
 
     # -- sessions -----------------------------------------------------------------------------------
@@ -479,7 +493,7 @@ class BeastAgent:
             return False
         return True
 
-    def _stop(self, clear: bool = False) -> None:
+    def _stop(self, clear: bool = False) -> NoReturn:
         """Stop and listen; ``clear``: the rest of the instruction is dropped (something went wrong)."""
         if clear:
             self.queue.clear()
@@ -489,8 +503,8 @@ class BeastAgent:
 
     # -- grounding ----------------------------------------------------------------------------------
     def _detections(self, obs: Any) -> list:
-        if self._dets[0] != id(obs):
-            self._dets = (id(obs), self.grounder.backend.detect(obs))
+        if self._dets[0] is not obs:  # the object, not id(): a freed frame's id can be reused by the next
+            self._dets = (obs, self.grounder.backend.detect(obs))
         return self._dets[1]
 
     def _remember(self, obs: Any, view: int = 0) -> None:
@@ -553,7 +567,6 @@ class BeastAgent:
         self.pending = {"type": "find", "action": a, "question": self.dialog.say("ask_find", object=symbol)}
         turn.says.append(self.pending["question"])
         self._stop()
-        raise AssertionError("unreachable")
 
     def _just_went_to(self, symbol: str, here: Pose) -> bool:
         turn = self._turn
@@ -673,7 +686,7 @@ class BeastAgent:
         except Exception:  # noqa: BLE001  (a part or fixture: no plan to follow)
             return False
         node = plan[-1][1]
-        where = self.explorer.graph.support_of(node) if hasattr(self.explorer.graph, "support_of") else None
+        where = self.explorer.graph.support_of(node)
         where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
         turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
         steps = [
@@ -682,9 +695,7 @@ class BeastAgent:
         ]
         if a.action == "goto":
             steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
-        elif a.action == "pickup":
-            pass
-        else:
+        elif a.action != "pickup":
             steps = steps[:-2] + [AgentAction("goto", node, a.instruction, origin="plan"), a]
         self.queue.push_front(steps)
         return True

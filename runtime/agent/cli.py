@@ -193,20 +193,7 @@ def missions(args: argparse.Namespace) -> None:
 
     args.seed = 0
     world = World(0, fidelity=args.fidelity)
-    proto = _agent(args, world)
-    from runtime.agent.agent import BeastAgent
-
-    def factory() -> BeastAgent:
-        return BeastAgent(
-            world,
-            proto.predictor,
-            proto.grounder,
-            proto.screener,
-            proto.cfg,
-            explorer_factory=proto.explorer_factory,
-            perception=proto.perception,
-        )
-
+    factory = _agent(args, world).new_session  # one model load; every mission starts a fresh session
     results = []
     bar = tqdm(rows, desc=f"missions ({args.backend})", unit="mission", disable=args.quiet)
     for row in bar:
