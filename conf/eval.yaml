@@ -3,6 +3,7 @@
 #   beast-eval                                    every validation split of artifacts/data
 #   beast-eval external=my.jsonl out=/tmp/ev      any file of {"instruction", "actions", "category"?}
 #   beast-eval max_examples=500 baselines=[rule]
+#   beast-eval predictor=false explore.enabled=true      the RoboEXP exploration suites instead
 defaults:
   - eval_schema
   - paths: default
@@ -10,6 +11,7 @@ defaults:
   - _self_
 
 seed: 0
+predictor: true              # the action predictor's Table 1 (false: only the exploration suites)
 bundle_dir: ${paths.runtime}
 data_dir: ${paths.data}
 external: ""                 # a JSONL file to evaluate instead of the data splits
@@ -26,3 +28,13 @@ batch_size: 256
 cache_dir: ${paths.artifacts}/cache/encoder
 paper_table: ${paths.conf}/reference/paper_table1.yaml
 progress: true
+
+explore:                     # RoboEXP metrics over seeded scene suites (runtime/explore/metrics.py)
+  enabled: false
+  suites: [drawers, doors, drawers_and_doors, recursive, obstruction, intervention]
+  size: 4                    # scenes per suite
+  seed: 7000                 # first scene seed of every suite
+  methods: [commonsense, naive]   # llm too when llm_url is set
+  backend: oracle            # oracle | maskrcnn (the trained Mask R-CNN in vision_dir)
+  vision_dir: ${paths.artifacts}/runtime_vision
+  llm_url: ""                # an OpenAI-compatible endpoint for the llm decision module

@@ -3,13 +3,16 @@
     beast-eval                                    every validation split of artifacts/data
     beast-eval external=my.jsonl out=/tmp/ev      DIR/metrics.json with n, parallel, full_sequence, by_category
     beast-eval max_examples=500 baselines=[rule]
+    beast-eval predictor=false explore.enabled=true   the RoboEXP suites (explore.backend=maskrcnn ...)
 
-Writes ``out/metrics.json``, ``out/report.md`` and PNG figures, and prints Table 1.
+Writes ``out/metrics.json``, ``out/report.md`` and PNG figures, and prints Table 1; with
+``explore.enabled`` also ``out/exploration.{json,md,png}`` and the exploration tables.
 """
 
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +28,17 @@ KNOWN_BASELINES = ("rule", "nearest_neighbour")
 
 
 def validate(cfg: DictConfig) -> None:
+    if not cfg.predictor and not cfg.explore.enabled:
+        raise StageError("nothing to evaluate: predictor=false and explore.enabled=false; enable one of them")
+    if cfg.explore.enabled:
+        from eval.explore_eval import validate_explore
+
+        validate_explore(cfg.explore)
+    if not cfg.predictor:
+        out = Path(cfg.out)
+        if out.exists() and not out.is_dir():
+            raise StageError(f"out={out} is a file; give a directory path")
+        return
     if cfg.external and not Path(cfg.external).is_file():
         raise StageError(
             f"external={cfg.external} does not exist; give a JSONL file of "
@@ -51,6 +65,41 @@ def validate(cfg: DictConfig) -> None:
 
 
 def evaluate(cfg: DictConfig) -> dict[str, Any]:
+    metrics: dict[str, Any] = evaluate_predictor_stage(cfg) if cfg.predictor else {}
+    if cfg.explore.enabled:
+        metrics["exploration"] = evaluate_exploration_stage(cfg)
+    return metrics
+
+
+def evaluate_exploration_stage(cfg: DictConfig) -> dict[str, Any]:
+    from eval.explore_eval import evaluate_exploration, plot_exploration, render_exploration
+    from runtime.explore.metrics import markdown_tables
+
+    x = cfg.explore
+    result = evaluate_exploration(x, progress=cfg.progress)
+    out = Path(cfg.out)
+    files = {
+        "exploration.json": lambda p: atomic_write_json(p, result),
+        "exploration.png": lambda p: plot_exploration(result, p, f"RoboEXP exploration, {x.backend} vision"),
+        "exploration.md": lambda p: atomic_write_text(p, render_exploration(result, x, "exploration.png")),
+    }
+    if out.is_dir():  # beside the predictor's files: each file lands whole, in one rename
+        with tempfile.TemporaryDirectory(prefix=f".{out.name}.", dir=out.parent) as t:
+            tmp = Path(t)
+            for name, write in files.items():
+                write(tmp / name)
+            for name in files:
+                os.replace(tmp / name, out / name)
+    else:
+        with atomic_directory(out) as tmp:
+            for name, write in files.items():
+                write(tmp / name)
+    print(markdown_tables(result))
+    print(f"wrote {out} ({', '.join(files)})")
+    return {k: v for k, v in result.items() if k != "scenes"}
+
+
+def evaluate_predictor_stage(cfg: DictConfig) -> dict[str, Any]:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
     os.environ.setdefault("TOKENIZERS_PARALLELISM", "false")

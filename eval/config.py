@@ -11,7 +11,20 @@ from sim.stage import Paths
 
 
 @dataclass
+class ExploreEvalConfig:
+    enabled: bool = False
+    suites: list[str] = field(default_factory=list)
+    size: int = 4
+    seed: int = 7000
+    methods: list[str] = field(default_factory=list)
+    backend: str = "oracle"
+    vision_dir: str = MISSING
+    llm_url: str = ""
+
+
+@dataclass
 class EvalConfig:
+    predictor: bool = True
     seed: int = 0
     bundle_dir: str = MISSING
     data_dir: str = MISSING
@@ -29,6 +42,7 @@ class EvalConfig:
     cache_dir: str = MISSING
     paper_table: str = MISSING
     progress: bool = True
+    explore: ExploreEvalConfig = field(default_factory=ExploreEvalConfig)
     paths: Paths = field(default_factory=Paths)
 
 

@@ -290,11 +290,52 @@ def test_beast_explore_command(tmp_path):
     from conftest import run_cli
 
     out = tmp_path / "ex"
-    res = run_cli(["-m", "runtime.cli", "explore", "--seed", "3", "--out", str(out), "--no-frames", "--quiet"],
-                  cwd=tmp_path)
+    res = run_cli(
+        ["-m", "runtime.cli", "explore", "--seed", "3", "--out", str(out), "--no-frames", "--quiet"], cwd=tmp_path
+    )
     assert res.returncode == 0, res.stderr[-2000:]
     assert (out / "acsg.json").is_file() and (out / "acsg.png").stat().st_size > 1000
-    assert "\"ged\"" in (out / "metrics.json").read_text()
-    bad = run_cli(["-m", "runtime.cli", "explore", "--scene", str(tmp_path / "nope.yaml"), "--out", str(out)],
-                  cwd=tmp_path)
+    assert '"ged"' in (out / "metrics.json").read_text()
+    bad = run_cli(
+        ["-m", "runtime.cli", "explore", "--scene", str(tmp_path / "nope.yaml"), "--out", str(out)], cwd=tmp_path
+    )
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_beast_eval_runs_the_exploration_suites(tmp_path):
+    """`beast-eval predictor=false explore.enabled=true`: the suites' metrics, tables and a plot; bad input is one line."""
+    from conftest import run_cli
+
+    out = tmp_path / "ev"
+    out.mkdir()
+    (out / "keep.txt").write_text("written before\n")  # files already there stay
+    args = ["-m", "eval.cli", "predictor=false", "explore.enabled=true", "explore.size=1", "progress=false"]
+    res = run_cli(
+        [*args, "explore.suites=[recursive,obstruction]", f"out={out}"],
+        cwd=tmp_path,
+        env={"BEAST_ARTIFACTS": str(tmp_path / "artifacts")},
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    result = json.loads((out / "exploration.json").read_text())
+    assert set(result) == {"recursive", "obstruction", "scenes"}
+    assert len(result["scenes"]) == 4  # two suites, two methods, one scene each
+    for suite in ("recursive", "obstruction"):
+        assert result[suite]["commonsense"]["success"] == 1.0 and result[suite]["commonsense"]["median_ged"] == 0
+        assert result[suite]["naive"]["actions_per_minimum"] > result[suite]["commonsense"]["actions_per_minimum"]
+    assert (out / "exploration.png").stat().st_size > 1000 and (out / "keep.txt").is_file()
+    assert (
+        "### obstruction" in res.stdout
+        and "![exploration per suite](exploration.png)" in (out / "exploration.md").read_text()
+    )
+    for bad, message in (
+        (["explore.suites=[kitchen_sink]"], "explore.suites names unknown suites ['kitchen_sink']"),
+        (["explore.enabled=false"], "nothing to evaluate"),
+        (["explore.backend=maskrcnn", f"explore.vision_dir={tmp_path / 'none'}"], "needs trained weights"),
+        (["explore.methods=[llm]"], "explore.llm_url is empty"),
+    ):
+        res = run_cli(
+            [*args, *bad, f"out={tmp_path / 'bad'}"], cwd=tmp_path, env={"BEAST_ARTIFACTS": str(tmp_path / "artifacts")}
+        )
+        assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+        assert message in res.stderr, res.stderr
+        assert not (tmp_path / "bad").exists()
