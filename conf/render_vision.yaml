@@ -17,6 +17,8 @@ data:
   n_scenes: 120
   image_size: 128
   goto_views: 4      # fixtures visited per scene (those holding objects first)
+  wrist_views: true  # ... and at each, the explorer's wrist-camera scan and front views (conf/explore camera)
+  inspect_views: 2   # open fixtures per scene looked into with the wrist camera (the explorer's inspect view)
   look_around: true  # the start pose and three quarter turns
   held_views: 1      # objects picked up per scene
   p_open: 0.5        # chance each openable fixture starts open

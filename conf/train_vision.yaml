@@ -21,3 +21,4 @@ bundle_dir: ${paths.runtime}   # the runtime bundle, when it exists, gets the we
 package: true
 progress: true
 resume: true
+init_from: ""                 # start from an earlier run's out_dir (fine-tune on new data); '' = from scratch

@@ -19,6 +19,8 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+# the robot's own bodies (the wrist camera does not see its arm)
+ROBOT_PREFIXES = ("robot0_", "gripper0_", "mobilebase0_")
 # MuJoCo's camera frame looks down -z with y up; OpenCV's looks down +z with y down.
 _GL_TO_CV = np.diag([1.0, -1.0, -1.0])
 
@@ -70,6 +72,67 @@ class CameraRenderer:
 
     def close(self) -> None:
         self.renderer.close()
+
+
+def robot_geom_ids(model: mujoco.MjModel) -> np.ndarray:
+    """Every geom of the robot's bodies (``ROBOT_PREFIXES``)."""
+    bodies = {b for b in range(model.nbody) if model.body(b).name.startswith(ROBOT_PREFIXES)}
+    return np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] in bodies], int)
+
+
+def render_look_at(
+    renderer: mujoco.Renderer,
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    eye: np.ndarray,
+    target: np.ndarray,
+    fovy: float,
+    option: mujoco.MjvOption | None = None,
+    hidden_geoms: np.ndarray | None = None,
+) -> Frame:
+    """A free camera at ``eye`` looking at ``target`` (world frame): the virtual wrist camera.
+
+    ``hidden_geoms`` are made transparent for this render only (the robot's own body, say).
+    ``model.vis.global_.fovy`` is set to ``fovy`` (free cameras take their field of view from there).
+    """
+    import math
+
+    eye, target = np.asarray(eye, float), np.asarray(target, float)
+    d = target - eye
+    dist = float(np.linalg.norm(d))
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = target
+    cam.distance = dist
+    cam.azimuth = math.degrees(math.atan2(d[1], d[0]))
+    cam.elevation = math.degrees(math.asin(d[2] / max(dist, 1e-9)))
+    model.vis.global_.fovy = float(fovy)
+    hidden = np.asarray(hidden_geoms if hidden_geoms is not None else [], int)
+    saved = model.geom_rgba[hidden, 3].copy()
+    model.geom_rgba[hidden, 3] = 0.0
+    try:
+        renderer.update_scene(data, camera=cam, scene_option=option)
+    finally:
+        model.geom_rgba[hidden, 3] = saved
+    rgb = renderer.render().copy()
+    renderer.enable_depth_rendering()
+    depth = renderer.render().astype(np.float32)
+    renderer.disable_depth_rendering()
+    renderer.enable_segmentation_rendering()
+    seg = renderer.render()
+    renderer.disable_segmentation_rendering()
+    is_geom = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
+    ids = np.where(is_geom, seg[..., 0], -1).astype(np.int32)
+    # the GL camera of the scene gives the exact pose used (OpenCV convention: x right, y down, z fwd)
+    gl = renderer.scene.camera
+    fwd, up = np.array(gl[0].forward), np.array(gl[0].up)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([np.cross(fwd, up), -up, fwd], axis=1)
+    T[:3, 3] = (np.array(gl[0].pos) + np.array(gl[1].pos)) / 2
+    h, w = rgb.shape[:2]
+    f = 0.5 * h / math.tan(math.radians(fovy) / 2)
+    K = np.array([[f, 0.0, (w - 1) / 2], [0.0, f, (h - 1) / 2], [0.0, 0.0, 1.0]])
+    return Frame(rgb, depth, ids, K, T)
 
 
 def intrinsics(model: mujoco.MjModel, cam_id: int, width: int, height: int) -> np.ndarray:

@@ -58,7 +58,11 @@ def test_dataset_has_masks_classes_and_handles(dataset):
     index = load_index(root)
     assert "handle" in index["classes"] and index["handles"]
     assert sum(summary["instances_per_class"]["handle"].values()) > 0
-    assert {"start", "look_1", "goto"} <= set(summary["views"])
+    assert {"start", "look_1", "goto", "wrist_scan", "wrist_front"} <= set(summary["views"])
+    # the explorer's wrist camera: one scan and one front view at every goto viewpoint, robot hidden
+    assert summary["views"]["wrist_scan"] == summary["views"]["goto"] == summary["views"]["wrist_front"]
+    wrist = [e for e in index["frames"] if e["view"].startswith("wrist_")]
+    assert all(e["instances"] for e in wrist)
     frames, classes = load_split(root, "train")
     fr = frames[0]
     assert fr.rgb.shape == (64, 64, 3) and fr.instance.shape == (64, 64) and fr.depth.shape == (64, 64)
@@ -113,6 +117,29 @@ def _train_and_package(dataset, tmp_path):
     rt = package_vision(model_dir, tmp_path / "runtime")
     assert (rt / "manifest.json").is_file() and (rt / "model.safetensors").is_file()
     return rt
+
+
+def test_training_can_start_from_an_earlier_checkpoint(dataset, tmp_path):
+    """init_from: the weights of an earlier run (fine-tuning on new data); a mismatch is a clear error."""
+    import torch
+
+    from sim.stage import StageError
+    from train.vision.modeling_maskrcnn import VisionModel
+    from train.vision.training import train_vision
+
+    root, _ = dataset
+    train_vision(_train_cfg(root, tmp_path / "a", steps=1))
+    earlier = dict(VisionModel.from_pretrained(tmp_path / "a" / "model").named_parameters())
+    cfg = _train_cfg(root, tmp_path / "b", steps=1, lr=0.0)
+    cfg.init_from, cfg.seed = str(tmp_path / "a" / "model"), 1  # another seed: a fresh init would differ
+    train_vision(cfg)
+    later = dict(VisionModel.from_pretrained(tmp_path / "b" / "model").named_parameters())
+    # lr 0: exactly the earlier weights (batch-norm running statistics, buffers, do move in a step)
+    assert earlier.keys() == later.keys() and all(torch.equal(earlier[k], later[k]) for k in earlier)
+    cfg = _train_cfg(root, tmp_path / "c", steps=1)
+    cfg.init_from = str(tmp_path / "nothing")
+    with pytest.raises(StageError, match="has no model.safetensors"):
+        train_vision(cfg)
 
 
 def test_vision_weights_go_into_the_runtime_bundle(dataset, tmp_path, tiny_bundle):

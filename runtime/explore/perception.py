@@ -22,14 +22,13 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sim.camera import backproject, point_cloud  # noqa: E402
+from sim.camera import backproject, point_cloud, render_look_at, robot_geom_ids  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
     from sim.world import World
 
 HANDLE_GEOMS = ("door_handle", "pull_handle")
-ROBOT_PREFIXES = ("robot0_", "gripper0_", "mobilebase0_")
 
 
 @dataclass
@@ -169,8 +168,7 @@ class Perception:
         m = w.m
         self._model = m
         # the wrist camera does not see the robot itself (its arm would fill every scan view)
-        robot_bodies = [b for b in range(m.nbody) if m.body(b).name.startswith(ROBOT_PREFIXES)]
-        self._robot_geoms = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in set(robot_bodies)], int)
+        self._robot_geoms = robot_geom_ids(m)
         m.vis.global_.offwidth = max(m.vis.global_.offwidth, self.size)
         m.vis.global_.offheight = max(m.vis.global_.offheight, self.size)
         self.option = mujoco.MjvOption()
@@ -199,44 +197,12 @@ class Perception:
     def render_at(self, eye: np.ndarray, target: np.ndarray, name: str) -> View:
         """A wrist-camera view from ``eye`` looking at ``target`` (world frame)."""
         self.ensure_bound()
-        w = self.world
-        d = np.asarray(target, float) - np.asarray(eye, float)
-        dist = float(np.linalg.norm(d))
-        cam = mujoco.MjvCamera()
-        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-        cam.lookat[:] = target
-        cam.distance = dist
-        cam.azimuth = math.degrees(math.atan2(d[1], d[0]))
-        cam.elevation = math.degrees(math.asin(d[2] / max(dist, 1e-9)))
-        fovy = float(self.cfg["camera"]["fovy"])
-        self._model.vis.global_.fovy = fovy
         r = _renderer(self._model, self.size)
-        saved = self._model.geom_rgba[self._robot_geoms, 3].copy()
-        self._model.geom_rgba[self._robot_geoms, 3] = 0.0
-        try:
-            r.update_scene(w.d, camera=cam, scene_option=self.option)
-        finally:
-            self._model.geom_rgba[self._robot_geoms, 3] = saved
-        rgb = r.render().copy()
-        r.enable_depth_rendering()
-        depth = r.render().astype(np.float32)
-        r.disable_depth_rendering()
-        r.enable_segmentation_rendering()
-        seg = r.render()
-        r.disable_segmentation_rendering()
-        is_geom = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
-        gids = np.where(is_geom, seg[..., 0], -1).astype(np.int32)
-        inst = np.where(gids >= 0, self.geom_instance[np.maximum(gids, 0)], -1)
-        # the GL camera of the scene gives the exact pose used (OpenCV convention: x right, y down, z fwd)
-        gl = r.scene.camera[0]
-        fwd, up = np.array(gl.forward), np.array(gl.up)
-        right = np.cross(fwd, up)
-        T = np.eye(4)
-        T[:3, :3] = np.stack([right, -up, fwd], axis=1)
-        T[:3, 3] = (np.array(r.scene.camera[0].pos) + np.array(r.scene.camera[1].pos)) / 2
-        f = 0.5 * self.size / math.tan(math.radians(fovy) / 2)
-        K = np.array([[f, 0.0, (self.size - 1) / 2], [0.0, f, (self.size - 1) / 2], [0.0, 0.0, 1.0]])
-        return View(name, rgb, depth, K, T, inst, self.ids)
+        fr = render_look_at(
+            r, self._model, self.world.d, eye, target, float(self.cfg["camera"]["fovy"]), self.option, self._robot_geoms
+        )
+        inst = np.where(fr.geom_ids >= 0, self.geom_instance[np.maximum(fr.geom_ids, 0)], -1)
+        return View(name, fr.rgb, fr.depth, fr.K, fr.T_world_cam, inst, self.ids)
 
     def scan_view(self, name: str) -> View:
         """The standard view ahead of the robot's base (no privileged knowledge of what is there)."""

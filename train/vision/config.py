@@ -18,6 +18,8 @@ class RenderVisionData:
     n_scenes: int = 120
     image_size: int = 128
     goto_views: int = 4
+    wrist_views: bool = True
+    inspect_views: int = 2
     look_around: bool = True
     held_views: int = 1
     p_open: float = 0.5
@@ -78,6 +80,7 @@ class TrainVisionConfig:
     package: bool = True
     progress: bool = True
     resume: bool = True
+    init_from: str = ""
     paths: Paths = field(default_factory=Paths)
     model: MaskRCNNModelConfig = field(default_factory=MaskRCNNModelConfig)
     trainer: VisionTrainerConfig = field(default_factory=VisionTrainerConfig)

@@ -27,7 +27,7 @@ def validate(cfg: DictConfig) -> None:
         raise StageError(f"data.image_size={d.image_size}: use 16..1024 pixels")
     if not 0.0 <= d.p_open <= 1.0:
         raise StageError(f"data.p_open={d.p_open}: a probability must be between 0 and 1")
-    for key in ("goto_views", "held_views", "min_pixels"):
+    for key in ("goto_views", "held_views", "min_pixels", "inspect_views"):
         if d[key] < 0:
             raise StageError(f"data.{key}={d[key]}: must be zero or positive")
     unknown = set(d.fractions) - {"train", "val", "test"}
@@ -48,6 +48,8 @@ def render(cfg: DictConfig) -> dict:
         p_open=float(d.p_open),
         min_pixels=int(d.min_pixels),
         handle=bool(d.handle),
+        wrist_views=bool(d.wrist_views),
+        inspect_views=int(d.inspect_views),
     )
     try:
         summary = render_dataset(

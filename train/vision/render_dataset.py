@@ -5,6 +5,10 @@ For each scene seed the robot camera records (every view configurable in conf/re
 * ``start``: the start pose, then ``look_<k>``: three more quarter turns (the look_around views);
 * ``goto:<fixture>``: after ``goto`` to some fixtures (the find behaviour's static viewpoints);
 * ``held:<object>``: after picking an object up (the held object in front of the camera);
+* ``wrist_scan:<fixture>``, ``wrist_front:<fixture>``: at each of those viewpoints, the explorer's
+  virtual wrist camera (RoboEXP's "move wrist camera to [position]") from the same poses as
+  runtime/explore's scan and front views (camera block of conf/explore/default.yaml);
+* ``inspect:<fixture>``: the wrist camera looking into an open fixture from in front and above;
 
 and each openable fixture starts open with probability ``p_open`` (doors open and closed).
 
@@ -56,6 +60,18 @@ class RenderSettings:
     p_open: float = 0.5  # chance each openable fixture starts open
     min_pixels: int = 4  # an instance smaller than this is not listed (it stays in the map)
     handle: bool = True
+    wrist_views: bool = True  # the explorer's wrist scan and front views at every goto viewpoint
+    inspect_views: int = 2  # open fixtures per scene looked into with the wrist camera
+
+
+EXPLORE_CONFIG = Path(__file__).resolve().parents[2] / "conf" / "explore" / "default.yaml"
+
+
+def wrist_camera_config(path: str | Path | None = None) -> dict[str, Any]:
+    """The explorer's wrist-camera block (conf/explore/default.yaml ``camera``): one source of truth."""
+    import yaml
+
+    return dict(yaml.safe_load(Path(path or EXPLORE_CONFIG).read_text())["camera"])
 
 
 @dataclass
@@ -114,12 +130,70 @@ class FrameRecorder:
                         self.instance_ids.append(inst)
                     self.geom_instance[g] = self.instance_ids.index(inst)
 
+        self.camera = wrist_camera_config()
+        self._wrist = None
+
+    def _wrist_renderer(self):
+        import mujoco
+
+        from sim.camera import robot_geom_ids
+
+        m = self.world.m
+        if self._wrist is None or self._wrist[0] is not m:
+            size = self.s.image_size
+            m.vis.global_.offwidth = max(m.vis.global_.offwidth, size)
+            m.vis.global_.offheight = max(m.vis.global_.offheight, size)
+            option = mujoco.MjvOption()
+            option.geomgroup[0] = 0
+            option.sitegroup[:] = 0
+            self._wrist = (m, mujoco.Renderer(m, height=size, width=size), option, robot_geom_ids(m))
+        return self._wrist
+
+    def wrist_pose(self, kind: str) -> tuple[np.ndarray, np.ndarray]:
+        """Eye and target of the explorer's ``scan`` or ``front`` view from the current base pose."""
+        c = self.camera
+        x, y, yaw = self.world.base_pose()
+        ahead = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        base = np.array([x, y, 0.0])
+        eye = base + ahead * c[f"{kind}_forward"] + np.array([0, 0, c[f"{kind}_height"]])
+        target = base + ahead * c[f"{kind}_look_ahead"] + np.array([0, 0, c[f"{kind}_look_height"]])
+        return eye, target
+
+    def inspect_pose(self, fixture: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """Eye and target looking into ``fixture`` from in front and above (None: no inside region)."""
+        from sim.state import fixture_region
+
+        region = fixture_region(self.world, fixture)
+        if region is None:
+            return None
+        c = self.camera
+        x, y, yaw = self.world.base_pose()
+        ahead = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        target = region.centre.copy()
+        eye = target - ahead * c["inspect_distance"] + np.array([0, 0, c["inspect_above"]])
+        flat = eye[:2] - np.array([x, y])  # within the arm's reach of the base, as the explorer clamps it
+        reach = float(np.linalg.norm(flat))
+        if reach > c["max_reach"]:
+            eye[:2] = np.array([x, y]) + flat * (c["max_reach"] / reach)
+        return eye, target
+
+    def record_wrist(self, eye: np.ndarray, target: np.ndarray, view: str) -> dict[str, Any]:
+        """A wrist-camera frame from ``eye`` looking at ``target`` (the robot itself hidden)."""
+        from sim.camera import render_look_at
+
+        m, r, option, robot = self._wrist_renderer()
+        fr = render_look_at(r, m, self.world.d, eye, target, float(self.camera["fovy"]), option, robot)
+        return self._frame(fr, view)
+
     def has_handles(self) -> bool:
         return any(i.endswith("_" + HANDLE) for i in self.instance_ids)
 
     def record(self, view: str) -> dict[str, Any]:
+        """A frame of the robot's head camera."""
+        return self._frame(self.world.render(size=self.s.image_size), view)
+
+    def _frame(self, frame: Any, view: str) -> dict[str, Any]:
         w = self.world
-        frame = w.render(size=self.s.image_size)
         inst = np.where(frame.geom_ids >= 0, self.geom_instance[np.maximum(frame.geom_ids, 0)], -1).astype(np.int16)
         counts = np.bincount(inst[inst >= 0].ravel(), minlength=len(self.instance_ids))
         listed = []
@@ -169,9 +243,16 @@ def scene_frames(world: Any, recorder: FrameRecorder, seed: int) -> list[dict[st
     # the fixtures that hold the scene's objects first (objects in view), then others
     supports = sorted({spec.support_of(o.id) for o in spec.objects} & set(world.env.fixtures))
     others = [str(f) for f in rng.permutation(sorted(set(world.env.fixtures) - set(supports)))]
+    inspect = [str(f) for f in rng.permutation(sorted(f for f, x in spec.fixtures.items() if x.open))]
     for fx in ([str(f) for f in rng.permutation(supports)] + others)[: s.goto_views]:
         if world.execute([("goto", str(fx))])[-1].success:
             frames.append(recorder.record(f"goto:{fx}"))
+            if s.wrist_views:
+                for kind in ("scan", "front"):
+                    frames.append(recorder.record_wrist(*recorder.wrist_pose(kind), f"wrist_{kind}:{fx}"))
+    for fx in inspect[: s.inspect_views]:
+        if world.execute([("goto", fx)])[-1].success and (pose := recorder.inspect_pose(fx)) is not None:
+            frames.append(recorder.record_wrist(*pose, f"inspect:{fx}"))
     held = 0
     for obj in rng.permutation(sorted(world.active)):
         if held >= s.held_views:
