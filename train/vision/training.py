@@ -56,7 +56,24 @@ def fingerprint(cfg: DictConfig, stems: list[str]) -> str:
         "model": OmegaConf.to_container(cfg.model, resolve=True),
         "data": hashlib.sha256(json.dumps(stems).encode()).hexdigest(),
     }
+    if cfg.get("init_from"):
+        parts["init_from"] = str(cfg.init_from)
     return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()[:20]
+
+
+def init_weights(model: VisionModel, directory: Path, config: MaskRCNNConfig) -> None:
+    """Start from an earlier checkpoint's weights (``init_from``): same classes and architecture."""
+    from train.vision.configuration_maskrcnn import ClassListMismatch
+
+    if not (directory / "model.safetensors").is_file():
+        raise StageError(f"init_from={directory} has no model.safetensors; give a beast-train-vision out_dir")
+    try:
+        earlier = VisionModel.from_pretrained(directory, class_names=config.class_names)
+    except (ClassListMismatch, ValueError) as e:
+        raise StageError(f"init_from={directory}: {e}; train from scratch (init_from='') or match its model") from e
+    if earlier.config.backbone != config.backbone:
+        raise StageError(f"init_from={directory} is a {earlier.config.backbone} model, this run a {config.backbone}")
+    model.load_state_dict(earlier.state_dict())
 
 
 def build_config(cfg: DictConfig, dataset_classes: list[str]) -> MaskRCNNConfig:
@@ -145,7 +162,11 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
             f"state_dir={state_dir} holds a run with other settings or data; "
             "rerun with resume=false to start over, or give another state_dir"
         )
-    progress = load_checkpoint(state_dir, model, optimizer, scheduler) or Progress(fp)
+    progress = load_checkpoint(state_dir, model, optimizer, scheduler)
+    if progress is None:
+        progress = Progress(fp)
+        if cfg.get("init_from"):
+            init_weights(model, Path(cfg.init_from), config)
     resumed_from = progress.step
     model.train()
     t0, window = time.perf_counter(), []
