@@ -43,6 +43,7 @@ class ColourTable:
     order: list[str]
     ranges: dict[str, list[dict[str, tuple[int, int]]]]
     min_fraction: float = 0.3
+    white_lit: dict[str, float] | None = None  # the lit-face rule for white in shade (colours.yaml)
 
     @classmethod
     def load(cls, path: str | Path | None = None) -> ColourTable:
@@ -51,7 +52,13 @@ class ColourTable:
         unknown = [c for c in raw["order"] if c not in ranges]
         if unknown:
             raise ValueError(f"colours.yaml: order names colours without ranges: {unknown}")
-        return cls(list(raw["order"]), ranges, float(raw.get("min_fraction", 0.3)))
+        lit = raw.get("white_lit")
+        return cls(
+            list(raw["order"]),
+            ranges,
+            float(raw.get("min_fraction", 0.3)),
+            {k: float(v) for k, v in lit.items()} if lit else None,
+        )
 
     @property
     def names(self) -> list[str]:
@@ -92,8 +99,23 @@ def detect_colour(rgb: np.ndarray, mask: np.ndarray, table: ColourTable | None =
     total = int(np.asarray(mask).astype(bool).sum())
     if not votes or total == 0:
         return None
+    lit = table.white_lit
+    if lit and "white" in votes and _lit_white(rgb, mask, lit):
+        return "white"
     best = max(votes, key=lambda c: votes[c])
     return best if votes[best] >= table.min_fraction * total else None
+
+
+def _lit_white(rgb: np.ndarray, mask: np.ndarray, lit: dict[str, float]) -> bool:
+    """Mostly unsaturated, and its brightest (lit) faces as bright as white: white, though shaded."""
+    import cv2
+
+    px = check_rgb(rgb)[np.asarray(mask, bool)]
+    hsv = cv2.cvtColor(px.reshape(-1, 1, 3), cv2.COLOR_RGB2HSV).reshape(-1, 3)
+    unsat = hsv[hsv[:, 1] <= lit["max_saturation"]]
+    if len(unsat) < lit["min_unsaturated"] * len(hsv) or len(unsat) == 0:
+        return False
+    return bool(np.percentile(unsat[:, 2], lit["percentile"]) >= lit["min_value"])
 
 
 def parse_colour(text: str, colours: list[str]) -> str | None:

@@ -260,6 +260,24 @@ def _synthetic_scene():
     return dets, depth
 
 
+def test_colour_of_shaded_surfaces():
+    """A white cabinet mostly in shade is white (its lit faces say so); a lit gray one stays gray;
+    a dark brown shelf is brown, not black (it is still saturated)."""
+    import cv2
+
+    table = ColourTable.load()
+
+    def patch(*hsv_fractions):
+        rows = [np.tile(np.array(hsv, np.uint8), (round(100 * f), 1)) for hsv, f in hsv_fractions]
+        hsv = np.concatenate(rows)[:100].reshape(10, 10, 3)
+        return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB), np.ones((10, 10), bool)
+
+    assert detect_colour(*patch(((0, 0, 100), 0.7), ((0, 0, 240), 0.3)), table) == "white"
+    assert detect_colour(*patch(((0, 0, 100), 0.7), ((0, 0, 160), 0.3)), table) == "gray"
+    assert detect_colour(*patch(((0, 0, 20), 1.0)), table) == "black"
+    assert detect_colour(*patch(((15, 187, 45), 1.0)), table) == "brown"
+
+
 def test_referring_expressions_on_a_synthetic_scene():
     dets, depth = _synthetic_scene()
     mugs = [d for d in dets if d.label == "mug"]
