@@ -166,6 +166,25 @@ def test_retrieval_plan_validates_and_executes(world):
     assert world.held == hidden
 
 
+def test_retrieval_plan_takes_the_colour_asked_for(world):
+    """ "the green cup": the plan goes for the green one (hidden in the cabinet), not the first cup."""
+    ex, _, _ = explore(
+        world,
+        spec([{"id": "cup", "on": "table", "colour": "red"}, {"id": "cup_2", "on": "cabinet", "colour": "green"}]),
+    )
+    assert ex.colour_of("cup") == "red" and ex.colour_of("cup_2") == "green"
+    assert (
+        ex.graph.to_dict()["objects"][
+            [o.id for o in sorted(ex.graph.objects.values(), key=lambda o: o.id)].index("cup_2")
+        ]["attrs"]["colour"]
+        == "green"
+    )
+    green = ex.retrieval_plan("cup", instances=True, colour="green")
+    assert green[-1] == ("pickup", "cup_2") and ("open", "cabinet") in green
+    assert ex.retrieval_plan("cup", instances=True, colour="red")[-1] == ("pickup", "cup")
+    assert ex.retrieval_plan("cup", instances=True, colour="blue")[-1] == ("pickup", "cup")  # none blue: the first
+
+
 def test_nothing_hidden_ends_cleanly(world):
     ex, gt, before = explore(world, spec([{"id": "mug", "on": "table"}, {"id": "bread", "on": "counter"}]))
     found = [f for f in ex.report.found if f != "lever"]

@@ -682,7 +682,7 @@ class BeastAgent:
             return False
         a.meta["planned"] = True
         try:
-            plan = self.explorer.retrieval_plan(symbol, instances=True)
+            plan = self.explorer.retrieval_plan(symbol, instances=True, colour=a.colour)
         except Exception:  # noqa: BLE001  (a part or fixture: no plan to follow)
             return False
         node = plan[-1][1]

@@ -128,6 +128,9 @@ class Explorer:
                     self.graph.remove_object(nid)
                     self.progress(f"  {nid} is gone")
                 added = [a for a in added if a != nid]
+        for nid, node in self.memory.nodes.items():  # what perception saw, for readers of the ACSG JSON
+            if nid in self.graph.objects and node.colour_name is not None:
+                self.graph.objects[nid].attrs["colour"] = node.colour_name
         changed = {n for n, node in self.memory.nodes.items() if node.changed > self._rel_step}
         infer_relations(self.graph, self.memory, self.cfg, changed)
         self._rel_step = self.memory.step
@@ -364,12 +367,20 @@ class Explorer:
     def exists(self, target: str) -> bool:
         return self.graph.exists(target)
 
-    def retrieval_plan(self, target: str, instances: bool = False) -> list[tuple[str, str]]:
-        """Ontology actions that reach ``target``: preconditions, openings, lifts, then the pickup."""
+    def colour_of(self, node: str) -> str | None:
+        """The colour word perception saw most often on ``node`` (None when never sure)."""
+        n = self.memory.nodes.get(node)
+        return n.colour_name if n is not None else None
+
+    def retrieval_plan(self, target: str, instances: bool = False, colour: str | None = None) -> list[tuple[str, str]]:
+        """Ontology actions that reach ``target``: preconditions, openings, lifts, then the pickup.
+
+        With ``colour`` ("the green cup") the node of that colour is preferred over the first one.
+        """
         ids = self.graph.find(target)
         if not ids:
             raise ExplorationError(f"there is no {target} in the scene graph")
-        node = ids[0]
+        node = next((n for n in ids if colour and self.colour_of(n) == colour), ids[0])
         if self.graph.objects[node].kind != "movable":
             raise ExplorationError(f"{target} is a {self.graph.objects[node].kind}, not something to pick up")
         name = (lambda s: s) if instances else instance_symbol

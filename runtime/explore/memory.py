@@ -86,6 +86,12 @@ class MemoryNode:
     changed: int = 0  # step of the last geometry change that matters for relations
     last_seen: int = 0
     colour: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    colour_votes: dict[str, int] = field(default_factory=dict)  # colour word per view that saw it
+
+    @property
+    def colour_name(self) -> str | None:
+        """The colour most views saw (None: never sure of one)."""
+        return max(self.colour_votes, key=lambda c: self.colour_votes[c]) if self.colour_votes else None
 
     def keys(self) -> np.ndarray:
         return np.union1d(self.static, self.transient) if len(self.transient) else self.static
@@ -224,6 +230,8 @@ class VoxelMap:
                     node.changed = self.step
             node.last_seen = self.step
             node.colour = c.colour
+            if c.colour_name is not None:
+                node.colour_votes[c.colour_name] = node.colour_votes.get(c.colour_name, 0) + 1
             seen.add(node.id)
         removed = [nid for nid in list(self.nodes) if nid not in seen and self._seen_through(nid, view)]
         for nid in removed:

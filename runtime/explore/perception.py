@@ -63,6 +63,7 @@ class InstanceCloud:
     hint: str | None
     view: str
     colour: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    colour_name: str | None = None  # the mask's colour word (runtime.grounding's HSV table), None when unsure
 
 
 class VisionBackend(Protocol):
@@ -161,6 +162,7 @@ class Perception:
         self.backend = backend or make_backend(cfg["vision"]["backend"], cfg)
         self.size = int(cfg["camera"]["size"])
         self.voxel = float(cfg["memory"]["voxel_size"])
+        self._colours = None  # the colour table, loaded on first use
         self._bind()
 
     def _bind(self) -> None:
@@ -239,6 +241,12 @@ class Perception:
             pts = backproject(view.depth, view.K, view.T_world_cam, det.mask)
             if len(pts) == 0:
                 continue
+            if self._colours is None:
+                from runtime.grounding import ColourTable
+
+                self._colours = ColourTable.load()
+            from runtime.grounding import detect_colour
+
             pc = point_cloud(pts, view.rgb[det.mask & (view.depth > 0) & (view.depth < 50)])
             pc = pc.voxel_down_sample(self.voxel / 2)
             colours = np.asarray(pc.colors)
@@ -249,6 +257,7 @@ class Perception:
                     det.hint,
                     view.name,
                     colours.mean(axis=0) if len(colours) else np.zeros(3),
+                    detect_colour(view.rgb, det.mask, self._colours),
                 )
             )
         return out
