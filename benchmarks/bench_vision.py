@@ -65,14 +65,18 @@ def referring_set(n_scenes: int, size: int):
     world = None
     out = []
     for seed in range(n_scenes):
+        # the plate's cup and the other cup at opposite ends of the table, along one axis of its
+        # top or the other: depth differs (near / far) or the side does (left / right)
+        a = 0.9 if seed % 4 < 2 else -0.9
+        spots = ([a, 0.0], [-a, 0.0]) if seed % 2 == 0 else ([0.0, a], [0.0, -a])
         spec = SceneSpec.from_dict(
             {
                 "seed": 1000 + seed,
                 "fixtures": {"table": {"slot": seed % 3}},
                 "objects": [
-                    {"id": "plate", "on": "table"},
+                    {"id": "plate", "on": "table", "xy": spots[0]},
                     {"id": "cup", "on": "plate"},
-                    {"id": "cup_2", "on": "table"},
+                    {"id": "cup_2", "on": "table", "xy": spots[1]},
                     {"id": "bowl", "on": "table"},
                 ],
             }
@@ -103,6 +107,8 @@ def referring_set(n_scenes: int, size: int):
         for kind, answer in answers.items():
             if kind in ("far", "near") and abs(dist["cup"] - dist["cup_2"]) < 0.1:
                 continue  # about as far as each other: no single right answer
+            if kind in ("left", "right") and abs(local["cup"][0] - local["cup_2"][0]) < 0.05:
+                continue  # one behind the other: neither is left of the other
             if kind == "on" and not plate_seen:
                 continue  # the plate is out of view: the expression cannot be resolved from this frame
             out.append((obs, kind, answer))
