@@ -4,6 +4,7 @@
 #   beast-report                                   default scale (the make-demo scale; hours on 2 cores)
 #   beast-report report_scale=ci gate=true         CI scale, fail on a regression (.ci/run)
 #   beast-report report_scale=ci update_reference=true   rewrite eval/reference/ci.json
+#   beast-report report_scale=ci update_reference=true reference_from=DIR   ... from a finished report
 #   beast-report stages=[qualitative,performance] inputs.bundle_dir=artifacts/runtime \
 #       inputs.data_dir=artifacts/data 'inputs.eval_dir=artifacts/reports/predictor/*'   from a finished make demo
 # Writes out/report.md, report.html (images inline), metrics.json and PNG figures; the stages'
@@ -38,6 +39,7 @@ inputs:
   performance_json: ""       # a performance.json an earlier beast-report wrote
 gate: false                  # compare with the reference; exit 1 with a table of what regressed
 update_reference: false      # rewrite the reference file from this run (an explicit, visible change)
+reference_from: ""           # with update_reference: adopt a finished report (DIR/metrics.json) instead of a new run
 reference_file: ${paths.conf}/../eval/reference/${scale.name}.json
 tolerances: ${paths.conf}/report/tolerances.yaml
 qualitative: ${paths.conf}/report/instructions.yaml

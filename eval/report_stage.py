@@ -3,6 +3,8 @@
     beast-report                                         default scale (conf/report_scale/default.yaml)
     beast-report report_scale=ci gate=true               CI scale; exit 1 with a table of what regressed
     beast-report report_scale=ci update_reference=true   rewrite eval/reference/ci.json from this run
+    beast-report report_scale=ci update_reference=true reference_from=artifacts/reports/ci_X
+                                                         ... from a finished report's metrics.json (no rerun)
     beast-report stages=[qualitative,performance] inputs.bundle_dir=artifacts/runtime \\
         inputs.data_dir=artifacts/data 'inputs.eval_dir=artifacts/reports/predictor/*'
 
@@ -144,6 +146,7 @@ class ReportConfig:
     inputs: ReportInputs = field(default_factory=ReportInputs)
     gate: bool = False
     update_reference: bool = False
+    reference_from: str = ""  # with update_reference: take the metrics of this finished report instead of a run
     reference_file: str = MISSING
     tolerances: str = MISSING
     qualitative: str = MISSING
@@ -186,6 +189,11 @@ def validate(cfg: DictConfig) -> None:
         raise StageError(f"stages names unknown stages {unknown}; use some of {list(STAGES)}")
     if cfg.gate and cfg.update_reference:
         raise StageError("gate=true and update_reference=true together: gate a run, or rewrite the reference")
+    if cfg.reference_from:
+        if not cfg.update_reference:
+            raise StageError("reference_from= is for update_reference=true (adopt a finished report's metrics)")
+        if not (Path(cfg.reference_from) / "metrics.json").is_file():
+            raise StageError(f"reference_from={cfg.reference_from} has no metrics.json; give a beast-report out dir")
     for key in ("out", "work_dir"):
         if Path(cfg[key]).is_file():
             raise StageError(f"{key}={cfg[key]} is a file; give a directory path")
@@ -615,7 +623,30 @@ def header_section(cfg: DictConfig, header: dict[str, Any]) -> Section:
     return Section("Run", "\n".join(lines) + "\n")
 
 
+def adopt_reference(cfg: DictConfig) -> dict[str, float]:
+    """``update_reference=true reference_from=DIR``: the reference from a finished report, not a new run."""
+    src = Path(cfg.reference_from) / "metrics.json"
+    try:
+        data = json.loads(src.read_text())
+        header, metrics = data["header"], data["metrics"]
+    except (json.JSONDecodeError, KeyError, TypeError) as e:
+        raise StageError(f"{src} is not a beast-report metrics.json ({e.__class__.__name__}: {e})") from e
+    if header.get("scale") != str(cfg.scale.name):
+        raise StageError(f"{src} was made at scale {header.get('scale')!r}, not {cfg.scale.name!r}; give report_scale=")
+    if header.get("ontology_hash") != ontology_hash():
+        raise StageError(f"{src} was made for another ontology version than conf/ontology; rerun the report")
+    ref = write_reference(cfg.reference_file, metrics, Tolerances.load(cfg.tolerances), str(cfg.scale.name), header)
+    failed = sorted(header.get("failed_steps", {}))
+    print(
+        f"{PROG}: rewrote {os.path.normpath(cfg.reference_file)} from {src} ({len(ref['metrics'])} gated metrics, "
+        f"commit {header.get('git_commit')})" + (f"; warning: steps failed there: {failed}" if failed else "")
+    )
+    return metrics
+
+
 def build_report(cfg: DictConfig) -> dict[str, float]:
+    if cfg.reference_from:
+        return adopt_reference(cfg)
     t0 = time.perf_counter()
     started = _dt.datetime.now().isoformat(timespec="seconds")
     out_dir, work = Path(cfg.out), Path(cfg.work_dir).resolve()

@@ -280,6 +280,15 @@ def test_gate_on_the_command_line_and_update_reference(built_report, stage_outpu
     assert ref["scale"] == "ci" and ref["ontology_hash"] == ontology_hash() and ref["metrics"][key] == now[key]
     assert not any(k.startswith(("timing.", "performance.")) for k in ref["metrics"])  # timings are not gated
 
+    # adopting a finished report's numbers: the same reference, without running anything again
+    adopted = tmp_path / "adopted.json"
+    args = ["-m", "eval.report_stage", "report_scale=ci", "update_reference=true", f"reference_file={adopted}"]
+    res = run_cli([*args, f"reference_from={built_report}"], tmp_path, env)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert json.loads(adopted.read_text())["metrics"] == ref["metrics"] and "rewrote" in res.stdout
+    res = run_cli([*args, f"reference_from={tmp_path}"], tmp_path, env)  # no metrics.json there
+    assert res.returncode == 2 and "has no metrics.json" in res.stderr and res.stderr.count("\n") == 1
+
 
 def test_a_reference_for_another_ontology_is_rejected_in_one_line(tmp_path):
     ref = _reference(tmp_path / "old.json", {"qualitative.paired_acc": 1.0}, onto="0" * 64)
