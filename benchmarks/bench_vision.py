@@ -2,6 +2,10 @@
 
     python benchmarks/bench_vision.py --data artifacts/data/vision --checkpoint artifacts/checkpoints/vision
     python benchmarks/bench_vision.py --data /tmp/vis --max-frames 40 --ref-scenes 10     # oracle only
+    python benchmarks/bench_vision.py --data D --checkpoint A --checkpoint B --views head   # side by side
+
+``--views head`` keeps the robot's head-camera frames (the paper's kind of view), ``wrist`` the
+explorer's wrist-camera ones (``wrist_scan``, ``wrist_front``, ``inspect``), ``all`` both.
 
 Prints Markdown tables. Every figure is given for the ``oracle`` backend (ground-truth masks: the
 ceiling of the grounding code) and, with ``--checkpoint``, for the trained ``maskrcnn``.
@@ -25,6 +29,7 @@ import numpy as np  # noqa: E402
 import torchvision.models.detection  # noqa: E402, F401  (before mujoco renders: the other order segfaults here)
 
 PAPER = {"arena_mAP": 67.29, "arena_mAR": 36.05}
+WRIST_VIEWS = ("wrist_", "inspect")
 QUERIES = {
     "far": "pick up the cup furthest from you",
     "near": "pick up the closest cup",
@@ -135,7 +140,8 @@ def referring_accuracy(grounder, items) -> tuple[float, dict[str, float]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", required=True)
-    ap.add_argument("--checkpoint", default="")
+    ap.add_argument("--checkpoint", action="append", default=[], help="a trained model (repeat to compare)")
+    ap.add_argument("--views", choices=["all", "head", "wrist"], default="all")
     ap.add_argument("--split", default="test")
     ap.add_argument("--max-frames", type=int, default=0)
     ap.add_argument("--ref-scenes", type=int, default=20)
@@ -146,11 +152,16 @@ def main() -> None:
     from runtime.grounding import Grounder, MaskRCNNBackend, OracleBackend
     from train.vision.render_dataset import load_split
 
-    frames, classes = load_split(args.data, args.split, args.max_frames)
+    frames, classes = load_split(args.data, args.split, 0)
+    if args.views != "all":
+        frames = [f for f in frames if f.view.startswith(WRIST_VIEWS) == (args.views == "wrist")]
+    if args.max_frames:
+        frames = frames[: args.max_frames]
     backends = [("oracle", OracleBackend(classes), 0.5)]
-    if args.checkpoint:
-        b = MaskRCNNBackend(args.checkpoint, "cpu", classes)
-        backends.append(("maskrcnn", b, b.model.config.score_threshold))
+    for ckpt in args.checkpoint:
+        b = MaskRCNNBackend(ckpt, "cpu", classes)
+        name = "maskrcnn" if len(args.checkpoint) == 1 else f"maskrcnn {Path(ckpt).name}"
+        backends.append((name, b, b.model.config.score_threshold))
     items = referring_set(args.ref_scenes, args.ref_size)
     rows = []
     for name, backend, thr in backends:
@@ -158,7 +169,7 @@ def main() -> None:
         col, n_col = colour_accuracy(backend, frames)
         ref, ref_kinds = referring_accuracy(Grounder(backend, score_threshold=thr), items)
         rows.append((name, m, col, n_col, ref, ref_kinds))
-    print(f"## Vision on {len(frames)} {args.split} frames of {args.data}\n")
+    print(f"## Vision on {len(frames)} {args.split} frames of {args.data} (views: {args.views})\n")
     print("| backend | Arena mAP | Arena mAR | artefact (% preds) | COCO mAP | COCO AP50 | COCO mAR | ms/frame |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     print(f"| paper (Arena MaskRCNN) | {PAPER['arena_mAP']} | {PAPER['arena_mAR']} | - | - | - | - | - |")
