@@ -177,6 +177,12 @@ class FrameRecorder:
             eye[:2] = np.array([x, y]) + flat * (c["max_reach"] / reach)
         return eye, target
 
+    def close(self) -> None:
+        """Free the wrist camera's GL context now, not in garbage collection after EGL has shut down."""
+        if self._wrist is not None:
+            self._wrist[1].close()
+            self._wrist = None
+
     def record_wrist(self, eye: np.ndarray, target: np.ndarray, view: str) -> dict[str, Any]:
         """A wrist-camera frame from ``eye`` looking at ``target`` (the robot itself hidden)."""
         from sim.camera import render_look_at
@@ -303,7 +309,12 @@ def render_dataset(
     with atomic_directory(out_dir) as tmp:
         (tmp / "frames").mkdir()
         for sd in seeds:
-            for k, fr in enumerate(scene_frames(world, recorder, int(sd))):
+            try:
+                scene = scene_frames(world, recorder, int(sd))
+            except BaseException:
+                recorder.close()
+                raise
+            for k, fr in enumerate(scene):
                 stem = f"s{int(sd):05d}_{k:02d}"
                 cv2.imwrite(str(tmp / "frames" / f"{stem}.png"), fr["rgb"][:, :, ::-1])
                 np.savez_compressed(
@@ -328,6 +339,7 @@ def render_dataset(
                 bar.update(1)
         if bar is not None:
             bar.close()
+        recorder.close()
         index = {
             "format": 1,
             "classes": recorder.classes,
