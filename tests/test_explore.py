@@ -358,3 +358,31 @@ def test_beast_eval_runs_the_exploration_suites(tmp_path):
         assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
         assert message in res.stderr, res.stderr
         assert not (tmp_path / "bad").exists()
+
+
+def test_a_learned_backends_own_node_ids_are_aligned_before_scoring(world):
+    """Without instance hints (a learned backend) nodes are `handle_2`, not `drawer_handle`: the
+    metrics match them to the ground truth by label and position first, so the GED measures the
+    graph, not the naming."""
+    from runtime.explore.metrics import align_to_ground_truth, score
+    from runtime.explore.perception import Detection, OracleVision
+
+    class Hintless(OracleVision):
+        def detect(self, view):
+            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
+
+    scene, _ = build_scene("drawers", 8000, world)
+    rw = wr.RuledWorld(world)
+    rw.reset(scene)
+    ex = Explorer(rw, backend=Hintless(8))
+    closed = {f for f in rw.env.fixtures if st.is_open(world, f) is False}
+    gt = ground_truth_acsg(rw, ex.perception.ids, closed)
+    before = state_snapshot(rw)
+    ex.explore()
+    aligned = align_to_ground_truth(ex, gt, 0.5)
+    assert {"drawer_handle", "cabinet_handle", "button_red"} <= set(aligned.objects)
+    assert "handle" not in aligned.objects and "handle" in ex.graph.objects  # renamed, the explorer's own untouched
+    raw = graph_edit_distance(ex.graph, gt)
+    m = score(ex, gt, before, state_snapshot(rw), closed)
+    assert m.ged == graph_edit_distance(aligned, gt) < raw / 4
+    assert m.object_recovery == 1.0 and m.state_recovery == 1.0

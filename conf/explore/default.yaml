@@ -66,6 +66,9 @@ actions:
   max_steps: 200             # explorer loop guard (popped stack entries)
   obstruction_retries: 2     # an open is re-verified this often after moving blockers
 
+metrics:
+  align_max_distance: 0.5    # learned vision: a node matches a ground-truth instance of its label this close (m)
+
 suites:
   size: 8                    # scenes per suite (benchmark default; ~6 min for both methods on 2 cores)
   seed: 7000                 # suite scenes are seeded from here

@@ -106,6 +106,67 @@ def ground_truth_acsg(world: Any, part_ids: list[str], closed: set[str] | None =
     return g
 
 
+def instance_positions(explorer: Explorer, ids: list[str]) -> dict[str, np.ndarray]:
+    """World position of each ground-truth instance: the mean of its geoms' centres (handles included)."""
+    p = explorer.perception
+    p.ensure_bound()
+    w = wr.unwrap(explorer.world)
+    out = {}
+    for iid in ids:
+        if iid not in p.ids:
+            continue
+        geoms = np.nonzero(p.geom_instance == p.ids.index(iid))[0]
+        if len(geoms):
+            out[iid] = w.d.geom_xpos[geoms].mean(axis=0)
+    return out
+
+
+def align_to_ground_truth(
+    explorer: Explorer, gt: ActionConditionedSceneGraph, max_distance: float
+) -> ActionConditionedSceneGraph:
+    """The explorer's graph with its nodes renamed to the ground truth's instance ids.
+
+    A learned vision backend knows labels, not instance ids: its nodes are ``handle``,
+    ``handle_2`` where the ground truth has ``cabinet_handle``, ``drawer_handle``. Per label,
+    nodes are matched to ground-truth instances by the distance between the node's voxel
+    centroid and the instance's position (Hungarian assignment, pairs farther than
+    ``max_distance`` left unmatched); unmatched nodes keep their id (and count as errors).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    g = explorer.graph
+    pos = instance_positions(explorer, list(gt.objects))
+    mapping: dict[str, str] = {}
+    for label in sorted({o.label for o in g.objects.values()}):
+        mine = [n for n, o in g.objects.items() if o.label == label and n in explorer.memory.nodes]
+        theirs = [n for n, o in gt.objects.items() if o.label == label and n in pos]
+        if not mine or not theirs:
+            continue
+        cost = np.array([[np.linalg.norm(explorer.memory.centroid(m) - pos[t]) for t in theirs] for m in mine])
+        for i, j in zip(*linear_sum_assignment(cost), strict=True):
+            if cost[i, j] <= max_distance:
+                mapping[mine[i]] = theirs[j]
+    taken = set(mapping.values())
+    for n in g.objects:  # an unmatched node must not collide with a matched one's new name
+        if n not in mapping:
+            mapping[n] = n if n not in taken else f"{n}#unmatched"
+
+    def rename(node: str) -> str:
+        if node in g.actions:
+            a = g.actions[node]
+            return action_id(a.action, mapping.get(a.target, a.target))
+        return mapping.get(node, node)
+
+    out = ActionConditionedSceneGraph()
+    for n, o in g.objects.items():
+        out.objects[mapping[n]] = type(o)(mapping[n], o.label, o.kind, o.explored, dict(o.attrs))
+    for aid, a in g.actions.items():
+        new = rename(aid)
+        out.actions[new] = type(a)(new, a.action, mapping.get(a.target, a.target), a.status, a.message)
+    out.edges = {(rename(s), rename(d), k) for s, d, k in g.edges}
+    return out
+
+
 def graph_edit_distance(a: ActionConditionedSceneGraph, b: ActionConditionedSceneGraph) -> int:
     """Node insertions/deletions/relabels plus edge insertions/deletions (nodes matched by id)."""
     na, ea = a.structure()
@@ -167,6 +228,8 @@ def score(
     minimum: int | None = None,
 ) -> SceneMetrics:
     g = explorer.graph
+    if any(n.hint is None for n in explorer.memory.nodes.values()):  # a learned backend: ids are its own
+        g = align_to_ground_truth(explorer, gt, float(explorer.cfg["metrics"]["align_max_distance"]))
     hidden = sorted({d for _, d, k in gt.edges if k == "reveals"})
     found = [h for h in hidden if h in g.objects]
     keys = [k for k in before if k in after]
