@@ -136,6 +136,8 @@ def test_training_can_start_from_an_earlier_checkpoint(dataset, tmp_path):
     later = dict(VisionModel.from_pretrained(tmp_path / "b" / "model").named_parameters())
     # lr 0: exactly the earlier weights (batch-norm running statistics, buffers, do move in a step)
     assert earlier.keys() == later.keys() and all(torch.equal(earlier[k], later[k]) for k in earlier)
+    with pytest.raises(StageError, match="holds a run with other settings"):  # resuming it with other settings
+        train_vision(_train_cfg(root, tmp_path / "a", steps=3))
     cfg = _train_cfg(root, tmp_path / "c", steps=1)
     cfg.init_from = str(tmp_path / "nothing")
     with pytest.raises(StageError, match="has no model.safetensors"):

@@ -38,6 +38,7 @@ from train.predictor.configuration_predictor import PredictorConfig
 from train.predictor.evaluation import full_sequence_eval, parallel_eval, predict, score_sequences, sequence_correct
 from train.predictor.modeling_predictor import WEIGHTS_NAME, ActionPredictor
 from train.predictor.processor_predictor import CachedEncodings, Example, check_examples, load_examples
+from train.state import claim_state_dir
 
 PHASES = ("train", "finetune")
 LATEST = "LATEST"  # file in state_dir naming the newest complete checkpoint
@@ -205,14 +206,7 @@ def train_predictor(cfg: DictConfig) -> dict[str, Any]:
 
     state_dir = Path(cfg.state_dir)
     fingerprint = config_fingerprint(cfg, examples)
-    if not cfg.resume and state_dir.exists():
-        shutil.rmtree(state_dir)
-    previous = read_progress(state_dir)
-    if previous is not None and previous.fingerprint != fingerprint:
-        raise StageError(
-            f"state_dir={state_dir} holds a run with another configuration or training data; "
-            "rerun with resume=false to start over, or give another out_dir"
-        )
+    previous = claim_state_dir(state_dir, bool(cfg.resume), fingerprint, read_progress)
     progress = load_checkpoint(state_dir, model, optimizer, scheduler) if previous else None
     resumed = progress is not None
     progress = progress or Progress(fingerprint)

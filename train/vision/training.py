@@ -26,6 +26,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from sim.files import atomic_directory, atomic_write_json, atomic_write_text
 from sim.stage import StageError
+from train.state import claim_state_dir
 from train.vision.configuration_maskrcnn import MaskRCNNConfig
 from train.vision.modeling_maskrcnn import WEIGHTS_NAME, VisionModel
 from train.vision.processor_maskrcnn import Augment, MaskRCNNProcessor
@@ -154,14 +155,7 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
     scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, lambda s: lr_factor(s, total, warmup))
     state_dir = Path(cfg.state_dir)
     fp = fingerprint(cfg, stems)
-    if not cfg.resume and state_dir.exists():
-        shutil.rmtree(state_dir)
-    existing = read_progress(state_dir)
-    if existing is not None and existing.fingerprint != fp:
-        raise StageError(
-            f"state_dir={state_dir} holds a run with other settings or data; "
-            "rerun with resume=false to start over, or give another state_dir"
-        )
+    claim_state_dir(state_dir, bool(cfg.resume), fp, read_progress)
     progress = load_checkpoint(state_dir, model, optimizer, scheduler)
     if progress is None:
         progress = Progress(fp)
