@@ -172,7 +172,7 @@ def test_retrieval_plan_takes_the_colour_asked_for(world):
         world,
         spec([{"id": "cup", "on": "table", "colour": "red"}, {"id": "cup_2", "on": "cabinet", "colour": "green"}]),
     )
-    assert ex.colour_of("cup") == "red" and ex.colour_of("cup_2") == "green"
+    assert ex.colour_of("cup") == "red" and ex.colour_of("cup_2") == "green" and ex.tracks_instances
     assert (
         ex.graph.to_dict()["objects"][
             [o.id for o in sorted(ex.graph.objects.values(), key=lambda o: o.id)].index("cup_2")
@@ -380,6 +380,7 @@ def test_a_learned_backends_own_node_ids_are_aligned_before_scoring(world):
     before = state_snapshot(rw)
     ex.explore()
     aligned = align_to_ground_truth(ex, gt, 0.5)
+    assert not ex.tracks_instances  # the agent grounds a plan's steps by mask, not by these ids
     assert {"drawer_handle", "cabinet_handle", "button_red"} <= set(aligned.objects)
     assert "handle" not in aligned.objects and "handle" in ex.graph.objects  # renamed, the explorer's own untouched
     raw = graph_edit_distance(ex.graph, gt)

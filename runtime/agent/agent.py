@@ -687,6 +687,9 @@ class BeastAgent:
             return False
         node = plan[-1][1]
         where = self.explorer.graph.support_of(node)
+        if not self.explorer.tracks_instances:  # a learned graph names its own nodes: steps are grounded by mask
+            plan = [(act, instance_symbol(tgt)) for act, tgt in plan]
+            node = instance_symbol(node)
         where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
         turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
         steps = [

@@ -367,6 +367,12 @@ class Explorer:
     def exists(self, target: str) -> bool:
         return self.graph.exists(target)
 
+    @property
+    def tracks_instances(self) -> bool:
+        """Node ids are the world's instance ids (the backend gives instance hints: the oracle); a
+        learned backend names nodes itself (``cup_2`` is its second cup, not the world's)."""
+        return bool(self.memory.nodes) and all(n.hint is not None for n in self.memory.nodes.values())
+
     def colour_of(self, node: str) -> str | None:
         """The colour word perception saw most often on ``node`` (None when never sure)."""
         n = self.memory.nodes.get(node)
