@@ -112,6 +112,27 @@ def test_out_of_range_is_recovered_and_the_goal_holds(world):
     assert world.held is None and agent.belief.held is None
 
 
+def test_what_the_head_camera_misses_the_wrist_camera_finds(world):
+    """A can on a shelf board is out of the head camera's view at the shelf; the wrist camera's low
+    front view sees it, and the agent picks it up without a search."""
+    _scene(world, objects=[{"id": "can", "on": "shelf"}])
+    world.execute([("goto", "shelf")])
+    agent = _agent(world, {"pick up the can": [("pickup", "can")]}, explore=False)
+    agent.cfg = {**agent.cfg, "initial_look_around": False}
+    agent.start()
+    assert "can" not in agent.obs.visible  # the premise: the head camera does not see it
+    turn = agent.handle("pick up the can")
+    assert turn.question is None and world.held == "can", [str(s) for s in turn.steps]
+    assert [s.grounded for s in turn.steps if s.action == "pickup"] == ["wrist"]
+    # the same scene without the wrist camera: the agent has to ask to search
+    _scene(world, objects=[{"id": "can", "on": "shelf"}])
+    world.execute([("goto", "shelf")])
+    agent.cfg = {**agent.cfg, "wrist_grounding": False}
+    fresh = agent.new_session()
+    fresh.start()
+    assert "can" not in fresh.obs.visible and fresh.handle("pick up the can").question is not None
+
+
 def test_belief_refuses_a_second_pickup_and_explains_errors(world):
     _scene(world, powered=False, objects=[{"id": "apple", "on": "counter"}, {"id": "bread", "on": "counter"}])
     table = {

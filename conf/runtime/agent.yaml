@@ -9,6 +9,7 @@ max_batches_per_utterance: 40   # the paper's K: batches the agent may run befor
 recover_out_of_range: true   # TargetOutOfRange: go to the target and retry, without asking the user
 max_recoveries: 2            # per action
 initial_look_around: true    # look around once when a session starts, so belief knows what is in view
+wrist_grounding: true        # no mask in the head camera: look with the wrist camera (scan and front views) first
 explore_on_find: true        # RoboEXP: build the ACSG when a find starts and reach hidden objects by its plan
 find:
   max_viewpoints: 13         # static viewpoints visited before giving up

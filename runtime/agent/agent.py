@@ -94,7 +94,7 @@ class ActionPredictor:
 class StepLog:
     action: str
     target: str  # the symbol the agent meant
-    grounded: str  # mask | symbol | instance | viewpoint | none
+    grounded: str  # mask | wrist | symbol | memory | instance | viewpoint | none
     status: str
     message: str = ""
     resolved: str | None = None  # the instance the world acted on
@@ -548,6 +548,8 @@ class BeastAgent:
                 return None, "deferred"
             turn.says.append(self.dialog.error("TargetInaccessible", symbol))
             self._stop(clear=True)
+        if symbol in self.onto.kinds["movable"] and (iid := self._ground_by_wrist(a, symbol, turn)) is not None:
+            return iid, "wrist"
         inside = self.belief.contents.get(symbol)
         known = self._instance_of.get((symbol, a.colour), symbol) if a.colour else symbol
         if inside is not None and self._area(here) == inside:
@@ -567,6 +569,32 @@ class BeastAgent:
         self.pending = {"type": "find", "action": a, "question": self.dialog.say("ask_find", object=symbol)}
         turn.says.append(self.pending["question"])
         self._stop()
+
+    def _ground_by_wrist(self, a: AgentAction, symbol: str, turn: Turn) -> str | None:
+        """The head camera shows no mask of ``symbol``: look with the wrist camera from here (the
+        explorer's scan and front views: over the top, and low into open fronts and under boards).
+
+        A mask found there is resolved the way the environment resolves the head camera's (the
+        Arena policy: the instance of that render with the highest IoU), so the agent still acts
+        on what it saw, never on ground truth it looked up.
+        """
+        if self.perception is None or not self.cfg.get("wrist_grounding", False):
+            return None
+        t0 = time.perf_counter()
+        known = set(self.world.instance_ids)
+        try:
+            for kind in ("scan", "front"):
+                view = getattr(self.perception, f"{kind}_view")(f"wrist_{kind}")
+                obs = WristObservation(view, tuple(self.obs.robot_pose))
+                det = self._ground_in(obs, a, symbol)
+                if det is None:
+                    continue
+                iid = _arena_resolve(det.mask, view.gt_instance, view.gt_ids)
+                if iid is not None and iid in known:
+                    return iid
+            return None
+        finally:
+            turn.timing["ground_ms"] += (time.perf_counter() - t0) * 1000
 
     def _just_went_to(self, symbol: str, here: Pose) -> bool:
         turn = self._turn
@@ -721,10 +749,14 @@ class BeastAgent:
             here = tuple(res.robot_pose)
             look = self._execute(AgentAction("look_around", origin="find"), "none", "none", turn)
             views = look.observation.views if look.observation is not None else []
+            seen = []
             for k, view in enumerate(views):
                 self._remember(view, view=k)
-                if self._ground_in(view, a, symbol) is None:
-                    continue
+                if self._ground_in(view, a, symbol) is not None:
+                    seen.append(k)
+            if not seen and symbol in self.onto.kinds["movable"] and self._ground_by_wrist(a, symbol, turn):
+                seen = [0]  # the wrist camera sees it ahead, where the head camera did not
+            for k in seen[:1]:
                 x, y, yaw = here
                 if k:
                     face = (x, y, yaw + k * math.pi / 2)
@@ -736,6 +768,33 @@ class BeastAgent:
                 return
         turn.says.append(self.dialog.say("find_failed", object=symbol))
         self._stop(clear=True)
+
+
+@dataclass
+class WristObservation:
+    """A wrist-camera view in the shape grounding expects of an observation."""
+
+    view: Any
+    robot_pose: tuple
+
+    def __post_init__(self) -> None:
+        v = self.view
+        self.rgb, self.depth, self.K, self.T_world_cam = v.rgb, v.depth, v.K, v.T_world_cam
+        self.instance, self.instance_ids = v.gt_instance, v.gt_ids  # for the oracle backend only
+
+
+def _arena_resolve(mask: np.ndarray, instance: np.ndarray, ids: list[str]) -> str | None:
+    """The instance of a render with the highest IoU against ``mask`` (World.resolve_mask's policy)."""
+    mask = np.asarray(mask, bool)
+    best, best_iou = None, 0.0
+    for idx in np.unique(instance[mask]):
+        if idx < 0:
+            continue
+        gt = instance == idx
+        iou = float((gt & mask).sum() / max((gt | mask).sum(), 1))
+        if iou > best_iou:
+            best, best_iou = ids[idx], iou
+    return best
 
 
 def _keep_punctuation(raw: str, corrected: str) -> str:
