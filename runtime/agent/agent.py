@@ -14,7 +14,9 @@ truncation), then parsed: explicit navigation without objects and "go back to th
 :class:`ActionQueue`; batches are popped by the paper's three rules and each world-changing
 action is grounded on the latest observation (the vision backend's masks, the colour filter and
 spatial references of runtime/grounding.py) and executed with ``World.execute``, the target given
-as a binary mask the world resolves with the Arena policy.
+as a binary mask the world resolves with the Arena policy. An object the head camera does not show
+(a can on a shelf board) is looked for with the wrist camera first (the explorer's scan and front
+views from where the robot stands), its mask resolved by the same policy on that render.
 
 Secondary modules: ``none`` from the action history; belief checks before acting ("I'm already
 holding the bowl, so I can't pick up the apple"); ``TargetOutOfRange`` recovered by going to the
