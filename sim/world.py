@@ -95,6 +95,20 @@ def _get_env(cfg: dict[str, Any], pool: dict[str, int]):
     return _ENVS[key]
 
 
+def resolve_by_iou(mask: np.ndarray, instance: np.ndarray, ids: list[str]) -> str | None:
+    """The instance of a render (``instance`` indexes ``ids``, -1 none) with the highest IoU against ``mask``."""
+    mask = np.asarray(mask, bool)
+    best, best_iou = None, 0.0
+    for idx in np.unique(instance[mask]):
+        if idx < 0:
+            continue
+        gt = instance == idx
+        iou = float((gt & mask).sum() / max((gt | mask).sum(), 1))
+        if iou > best_iou:
+            best, best_iou = ids[idx], iou
+    return best
+
+
 class World:
     def __init__(
         self,
@@ -660,16 +674,7 @@ class World:
     def resolve_mask(self, mask: np.ndarray) -> str | None:
         """Arena policy: the ground-truth instance with the highest IoU against ``mask``."""
         obs = self.observe(size=mask.shape[0])
-        mask = mask.astype(bool)
-        best, best_iou = None, 0.0
-        for idx in np.unique(obs.instance[mask]):
-            if idx < 0:
-                continue
-            gt = obs.instance == idx
-            iou = float((gt & mask).sum() / max((gt | mask).sum(), 1))
-            if iou > best_iou:
-                best, best_iou = self.instance_ids[idx], iou
-        return best
+        return resolve_by_iou(mask, obs.instance, self.instance_ids)
 
     def instances_of(self, symbol: str) -> list[str]:
         if symbol in self.env.fixtures:

@@ -46,6 +46,7 @@ from runtime.grounding import Grounder, Referring, load_vision_config, parse_ref
 from runtime.screening import Screener
 from sim.objects import instance_symbol
 from sim.ontology import Ontology, default_ontology
+from sim.world import resolve_by_iou
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf" / "runtime"
 DEFAULT_CONFIG = CONF_DIR / "agent.yaml"
@@ -591,7 +592,7 @@ class BeastAgent:
                 det = self._ground_in(obs, a, symbol)
                 if det is None:
                     continue
-                iid = _arena_resolve(det.mask, view.gt_instance, view.gt_ids)
+                iid = resolve_by_iou(det.mask, view.gt_instance, view.gt_ids)
                 if iid is not None and iid in known:
                     return iid
             return None
@@ -783,20 +784,6 @@ class WristObservation:
         v = self.view
         self.rgb, self.depth, self.K, self.T_world_cam = v.rgb, v.depth, v.K, v.T_world_cam
         self.instance, self.instance_ids = v.gt_instance, v.gt_ids  # for the oracle backend only
-
-
-def _arena_resolve(mask: np.ndarray, instance: np.ndarray, ids: list[str]) -> str | None:
-    """The instance of a render with the highest IoU against ``mask`` (World.resolve_mask's policy)."""
-    mask = np.asarray(mask, bool)
-    best, best_iou = None, 0.0
-    for idx in np.unique(instance[mask]):
-        if idx < 0:
-            continue
-        gt = instance == idx
-        iou = float((gt & mask).sum() / max((gt | mask).sum(), 1))
-        if iou > best_iou:
-            best, best_iou = ids[idx], iou
-    return best
 
 
 def _keep_punctuation(raw: str, corrected: str) -> str:

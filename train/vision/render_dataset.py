@@ -134,19 +134,12 @@ class FrameRecorder:
         self._wrist = None
 
     def _wrist_renderer(self):
-        import mujoco
-
-        from sim.camera import robot_geom_ids
+        from sim.camera import CameraRenderer, robot_geom_ids
 
         m = self.world.m
         if self._wrist is None or self._wrist[0] is not m:
             size = self.s.image_size
-            m.vis.global_.offwidth = max(m.vis.global_.offwidth, size)
-            m.vis.global_.offheight = max(m.vis.global_.offheight, size)
-            option = mujoco.MjvOption()
-            option.geomgroup[0] = 0
-            option.sitegroup[:] = 0
-            self._wrist = (m, mujoco.Renderer(m, height=size, width=size), option, robot_geom_ids(m))
+            self._wrist = (m, CameraRenderer(m, size, size), robot_geom_ids(m))
         return self._wrist
 
     def wrist_pose(self, kind: str) -> tuple[np.ndarray, np.ndarray]:
@@ -187,8 +180,8 @@ class FrameRecorder:
         """A wrist-camera frame from ``eye`` looking at ``target`` (the robot itself hidden)."""
         from sim.camera import render_look_at
 
-        m, r, option, robot = self._wrist_renderer()
-        fr = render_look_at(r, m, self.world.d, eye, target, float(self.camera["fovy"]), option, robot)
+        m, r, robot = self._wrist_renderer()
+        fr = render_look_at(r.renderer, m, self.world.d, eye, target, float(self.camera["fovy"]), r.option, robot)
         return self._frame(fr, view)
 
     def has_handles(self) -> bool:
