@@ -5,7 +5,8 @@
     beast-eval-vision data_dir=/tmp/vis checkpoint_dir=/tmp/vision out=/tmp/vis_report max_frames=50
 
 Writes ``out/metrics.json`` (Arena-policy mAP/mAR, confusion matrix, artefact count, COCO mAP/mAR,
-per-class AP, inference ms per frame), ``out/report.md`` and ``out/confusion.png``.
+per-class AP, Arena mAP/mAR at score thresholds 0.30-0.95, inference ms per frame), ``out/report.md``,
+``out/confusion.png`` and ``out/operating_points.png`` (the threshold sweep).
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ def evaluate_backend(
     backend: Any, frames: list, classes: list[str], score_threshold: float, ratio: float = 4.0, coverage: float = 0.5
 ) -> dict[str, Any]:
     """Run ``backend`` on every frame and compute every vision metric (Arena policy and COCO)."""
-    from eval.vision_metrics import GroundTruth, arena_metrics, coco_metrics
+    from eval.vision_metrics import GroundTruth, arena_metrics, coco_metrics, threshold_sweep
 
     preds, truths, times = [], [], []
     for fr in frames:
@@ -74,12 +75,14 @@ def evaluate_backend(
         truths.append(GroundTruth(fr.instance, fr.instance_ids, fr.classes))
     arena = arena_metrics(preds, truths, classes, score_threshold, ratio, coverage)
     coco = coco_metrics(preds, truths, classes)
+    sweep = threshold_sweep(preds, truths, classes)
     ms = np.asarray(times) * 1000
     return {
         "backend": getattr(backend, "name", type(backend).__name__),
         "frames": len(frames),
         "arena": arena,
         "coco": coco,
+        "sweep": sweep,
         "inference_ms_per_frame": {
             "mean": float(ms.mean()) if ms.size else 0.0,
             "p50": float(np.median(ms)) if ms.size else 0.0,
@@ -115,6 +118,18 @@ def report_markdown(m: dict[str, Any]) -> str:
             f"| {cls} | {a['precision'][cls]:.2f} | {a['recall'][cls]:.2f} | "
             f"{c['per_class_AP'].get(cls, float('nan')):.2f} | {c['per_class_AP50'].get(cls, float('nan')):.2f} |"
         )
+    if m.get("sweep"):
+        lines += [
+            "",
+            "## Operating point (Arena policy against the score threshold; operating_points.png)",
+            "",
+            "| score threshold | Arena mAP | Arena mAR | F1 |",
+            "|---:|---:|---:|---:|",
+        ]
+        lines += [
+            f"| {r['score_threshold']:.2f} | {100 * r['arena_mAP']:.2f} | {100 * r['arena_mAR']:.2f} | {100 * r['f1']:.2f} |"
+            for r in m["sweep"]
+        ]
     lines += ["", "## Confusion matrix (Arena policy; rows predicted, columns resolved, row-normalised)", ""]
     lines += [confusion_markdown(a["confusion"]), "", f"Artefact: {a['artefact']['definition']}.", ""]
     return "\n".join(lines)
@@ -123,7 +138,7 @@ def report_markdown(m: dict[str, Any]) -> str:
 def evaluate_vision(cfg: DictConfig) -> dict[str, Any]:
     import torch
 
-    from eval.vision_metrics import confusion_png
+    from eval.vision_metrics import confusion_png, sweep_png
     from runtime.grounding import MaskRCNNBackend, OracleBackend
     from sim.files import atomic_write_json, atomic_write_text
     from train.vision.configuration_maskrcnn import ClassListMismatch
@@ -154,13 +169,20 @@ def evaluate_vision(cfg: DictConfig) -> dict[str, Any]:
         metrics["arena"]["confusion"], str(out / ".confusion.png.tmp.png"), title=f"Arena policy: {metrics['backend']}"
     )
     (out / ".confusion.png.tmp.png").replace(out / "confusion.png")
+    sweep_png(
+        {cfg.split: metrics["sweep"]},
+        str(out / ".operating_points.png.tmp.png"),
+        chosen=thr,
+        title=f"{metrics['backend']} on {cfg.split}: Arena policy vs. score threshold",
+    )
+    (out / ".operating_points.png.tmp.png").replace(out / "operating_points.png")
     a, c = metrics["arena"], metrics["coco"]
     print(
         f"{metrics['backend']} on {len(frames)} {cfg.split} frames: Arena mAP {100 * a['arena_mAP']:.2f} "
         f"mAR {100 * a['arena_mAR']:.2f} (paper {PAPER['arena_mAP']} / {PAPER['arena_mAR']}); COCO mAP "
         f"{100 * c['mAP']:.2f} mAR {100 * c['mAR']:.2f}; {metrics['inference_ms_per_frame']['mean']:.1f} ms/frame"
     )
-    print(f"wrote {out}/metrics.json, report.md, confusion.png")
+    print(f"wrote {out}/metrics.json, report.md, confusion.png, operating_points.png")
     return metrics
 
 

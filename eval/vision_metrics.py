@@ -146,6 +146,62 @@ def arena_metrics(
     }
 
 
+
+def threshold_sweep(
+    predictions: Sequence[Sequence[Detection]],
+    truths: Sequence[GroundTruth],
+    classes: list[str],
+    thresholds: Sequence[float] | None = None,
+) -> list[dict]:
+    """Arena-policy mAP, mAR and their F1 at each score threshold (the operating-point curve)."""
+    if thresholds is None:
+        thresholds = np.round(np.arange(0.3, 0.951, 0.05), 2)
+    rows = []
+    for t in thresholds:
+        a = arena_metrics(predictions, truths, classes, float(t))
+        p, r = a["arena_mAP"], a["arena_mAR"]
+        rows.append(
+            {"score_threshold": float(t), "arena_mAP": p, "arena_mAR": r, "f1": 2 * p * r / (p + r) if p + r else 0.0}
+        )
+    return rows
+
+
+def choose_operating_point(sweep: Sequence[dict], criterion: str = "f1") -> dict:
+    """The sweep row with the best ``criterion`` (``f1``, ``arena_mAP`` or ``arena_mAR``); ties: the lower threshold."""
+    if not sweep:
+        raise ValueError("empty threshold sweep: no frames to calibrate on")
+    if criterion not in ("f1", "arena_mAP", "arena_mAR"):
+        raise ValueError(f"criterion={criterion!r}: use f1, arena_mAP or arena_mAR")
+    return max(sweep, key=lambda r: (round(r[criterion], 9), -r["score_threshold"]))
+
+
+def sweep_png(sweeps: dict[str, Sequence[dict]], path: str, chosen: float | None = None, title: str = "") -> str:
+    """Arena mAP / mAR / F1 against the score threshold, one line style per split (e.g. val, test)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    styles = ["-", "--", ":", "-."]
+    for k, (name, sweep) in enumerate(sweeps.items()):
+        t = [r["score_threshold"] for r in sweep]
+        for key, colour in (("arena_mAP", "tab:blue"), ("arena_mAR", "tab:orange"), ("f1", "tab:green")):
+            ax.plot(t, [100 * r[key] for r in sweep], styles[k % 4], color=colour, label=f"{key} ({name})")
+    ax.axhline(67.29, color="tab:blue", lw=0.6, alpha=0.5)
+    ax.axhline(36.05, color="tab:orange", lw=0.6, alpha=0.5)
+    if chosen is not None:
+        ax.axvline(chosen, color="k", lw=0.8, label=f"operating point {chosen:.2f}")
+    ax.set_xlabel("score threshold")
+    ax.set_ylabel("%")
+    ax.set_title(title or "Arena policy vs. score threshold (thin lines: paper mAP / mAR)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def _is_artefact(mask: np.ndarray, resolved: str, label: str, gt: GroundTruth, ratio: float, coverage: float) -> bool:
     hit = gt.instance == gt.instance_ids.index(resolved)
     area_hit = int(hit.sum())

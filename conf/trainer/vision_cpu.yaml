@@ -9,6 +9,7 @@ checkpoint_every_steps: 50
 log_every_steps: 10
 max_train_frames: 0
 min_pixels: 4
+repeat_factor_threshold: 0.25   # LVIS repeat-factor sampling: frames with rare classes drawn up to sqrt(0.25 / f_c) times as often (0: uniform)
 num_threads: 0
 device: cpu
 max_minutes: 40.0           # checkpoint and stop after this long; rerun the command to continue

@@ -9,6 +9,7 @@ checkpoint_every_steps: 1000
 log_every_steps: 50
 max_train_frames: 0
 min_pixels: 4
+repeat_factor_threshold: 0.25   # LVIS repeat-factor sampling: frames with rare classes drawn up to sqrt(0.25 / f_c) times as often (0: uniform)
 num_threads: 0
 device: cuda
 max_minutes: 0.0

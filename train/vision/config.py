@@ -62,6 +62,7 @@ class VisionTrainerConfig:
     log_every_steps: int = 10
     max_train_frames: int = 0  # 0 = all
     min_pixels: int = 4  # smaller instances are not training targets
+    repeat_factor_threshold: float = 0.0  # > 0: LVIS repeat-factor sampling of frames with rare classes
     num_threads: int = 0
     device: str = "cpu"
     max_minutes: float = 0.0  # > 0: checkpoint and stop after this long (rerun to continue)

@@ -62,6 +62,23 @@ def fingerprint(cfg: DictConfig, stems: list[str]) -> str:
     return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()[:20]
 
 
+def repeat_factors(frames: list, threshold: float) -> np.ndarray:
+    """LVIS repeat-factor sampling weights: frame ``i`` is drawn ``max(1, sqrt(t / f_c))`` times as often,
+    ``f_c`` the fraction of training frames that show class ``c`` (the rarest class in the frame counts).
+    ``threshold`` <= 0: uniform."""
+    if threshold <= 0 or not frames:
+        return np.ones(len(frames))
+    shown = [set(f.classes.values()) for f in frames]
+    freq: dict[str, int] = {}
+    for cs in shown:
+        for c in cs:
+            freq[c] = freq.get(c, 0) + 1
+    n = len(frames)
+    return np.asarray(
+        [max([1.0] + [math.sqrt(threshold / (freq[c] / n)) for c in cs]) for cs in shown], dtype=np.float64
+    )
+
+
 def init_weights(model: VisionModel, directory: Path, config: MaskRCNNConfig) -> None:
     """Start from an earlier checkpoint's weights (``init_from``): same classes and architecture."""
     from train.vision.configuration_maskrcnn import ClassListMismatch
@@ -162,6 +179,8 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
         if cfg.get("init_from"):
             init_weights(model, Path(cfg.init_from), config)
     resumed_from = progress.step
+    weights = repeat_factors(frames, float(tr.repeat_factor_threshold))
+    draw_p = weights / weights.sum() if float(tr.repeat_factor_threshold) > 0 else None
     model.train()
     t0, window = time.perf_counter(), []
     run_start = t0  # max_minutes counts from the start of this run, not from the last checkpoint
@@ -176,7 +195,10 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
         step = progress.step
         rng = np.random.default_rng([int(cfg.seed), step])
         torch.manual_seed(_hash_int(f"{cfg.seed}/{step}"))
-        batch = [processor.sample(frames[i], rng) for i in rng.integers(0, len(frames), int(tr.batch_size))]
+        picks = rng.choice(len(frames), size=int(tr.batch_size), p=draw_p) if draw_p is not None else None
+        if picks is None:
+            picks = rng.integers(0, len(frames), int(tr.batch_size))
+        batch = [processor.sample(frames[i], rng) for i in picks]
         images = [b[0].to(device) for b in batch]
         targets = [{k: v.to(device) for k, v in b[1].items()} for b in batch]
         losses = model(images, targets)
