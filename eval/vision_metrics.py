@@ -146,7 +146,6 @@ def arena_metrics(
     }
 
 
-
 def threshold_sweep(
     predictions: Sequence[Sequence[Detection]],
     truths: Sequence[GroundTruth],
