@@ -622,6 +622,14 @@ class World:
                 best, dist = name, dd
         return best
 
+    def fixture_map(self) -> dict[str, tuple[float, float, float]]:
+        """The floor plan: each fixture's (x, y) centre and the radius of its footprint (half its widest side)."""
+        out = {}
+        for name, fx in self.env.fixtures.items():
+            x, y, _ = self.d.body(fx.root_body).xpos
+            out[name] = (float(x), float(y), max(fx.size[0], fx.size[1]) / 2)
+        return out
+
     def viewpoints(self) -> dict[str, tuple[float, float, float]]:
         """Static viewpoints per area for a find behaviour: one in front of every fixture."""
         return {name: self.approach_pose(name) for name in self.env.fixtures}

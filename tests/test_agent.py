@@ -133,6 +133,54 @@ def test_what_the_head_camera_misses_the_wrist_camera_finds(world):
     assert "can" not in fresh.obs.visible and fresh.handle("pick up the can").question is not None
 
 
+class _MislabelledFuseBox:
+    """The oracle's masks, but the fuse box is seen as a "microwave" (a learned model's mistake) and
+    never as itself, and carries no instance hint."""
+
+    name = "mislabelled"
+
+    def __init__(self, inner):
+        self.inner = inner
+
+    def detect(self, observation):
+        from train.vision.detection import Detection
+
+        out = []
+        for d in self.inner.detect(observation):
+            if d.label == "fuse_box":
+                out.append(Detection("microwave", 0.9, d.mask))
+            elif d.label != "microwave":
+                out.append(Detection(d.label, d.score, d.mask))
+        return out
+
+
+def test_fixture_masks_are_checked_against_the_floor_plan(world):
+    """A "microwave" mask lying on the fuse box is not acted on (it is not where the floor plan has
+    the microwave); at the fuse box with no mask of it, the agent acts on the plan's fuse box."""
+    _scene(world)
+    world.execute([("goto", "fuse_box")])
+    table = {"open the microwave": [("open", "microwave")], "open the fuse box": [("open", "fuse_box")]}
+    agent = _agent(world, table, explore=False)
+    agent.cfg = {**agent.cfg, "initial_look_around": False}
+    agent.grounder.backend = _MislabelledFuseBox(agent.grounder.backend)
+    agent.start()
+    assert any(d.label == "microwave" for d in agent._detections(agent.obs))  # the premise: the wrong mask
+    turn = agent.handle("open the fuse box")
+    assert ("open", "fuse_box") in set(world.predicates()), [str(s) for s in turn.steps]
+    assert [s.grounded for s in turn.steps] == ["map"]
+    turn = agent.handle("open the microwave")
+    assert ("open", "microwave") in set(world.predicates()), [str(s) for s in turn.steps]
+    assert [s.action for s in turn.steps] == ["goto", "open"]  # it went to the microwave instead
+    agent.cfg = {**agent.cfg, "map_check": False}
+    world.execute([("close", "fuse_box"), ("goto", "fuse_box")])
+    fresh = agent.new_session()
+    fresh.grounder.backend = agent.grounder.backend
+    fresh.cfg = agent.cfg
+    fresh.start()
+    fresh.handle("open the microwave")  # without the check it opens what the mask lies on
+    assert ("open", "fuse_box") in set(world.predicates())
+
+
 def test_belief_refuses_a_second_pickup_and_explains_errors(world):
     _scene(world, powered=False, objects=[{"id": "apple", "on": "counter"}, {"id": "bread", "on": "counter"}])
     table = {

@@ -10,6 +10,9 @@ recover_out_of_range: true   # TargetOutOfRange: go to the target and retry, wit
 max_recoveries: 2            # per action
 initial_look_around: true    # look around once when a session starts, so belief knows what is in view
 wrist_grounding: true        # no mask in the head camera: look with the wrist camera (scan and front views) first
+map_check: true              # a fixture's mask must lie where the floor plan has that fixture (depth back-projection)
+map_check_margin_m: 0.3      # ... within its footprint plus this margin
+map_fixtures: true           # at a fixture with no mask of it in view: act on the floor plan's fixture (as goto does)
 explore_on_find: true        # RoboEXP: build the ACSG when a find starts and reach hidden objects by its plan
 find:
   max_viewpoints: 13         # static viewpoints visited before giving up

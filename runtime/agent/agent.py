@@ -519,7 +519,10 @@ class BeastAgent:
         ref = parse_referring(a.instruction) if a.meta.get("referring") else Referring()
         if ref.anchor == symbol:
             ref = Referring()
-        res = self.grounder.ground(obs, symbol, a.instruction, self._detections(obs), colour=a.colour, referring=ref)
+        dets = self._detections(obs)
+        if symbol in self._fixture_map and self.cfg.get("map_check", False):
+            dets = [d for d in dets if d.label != symbol or self._on_map(obs, d.mask, symbol)]
+        res = self.grounder.ground(obs, symbol, a.instruction, dets, colour=a.colour, referring=ref)
         if not res.found and ref.relation is not None and res.candidates:  # the reference did not hold: any of them
             return max(res.candidates, key=lambda d: d.area)
         return res.detection
@@ -545,6 +548,10 @@ class BeastAgent:
             if symbol in PART_FIXTURE and self._area(here) == fixture:
                 # a part of the fixture in front of the robot (the lever inside the fuse box, a button)
                 return (f"button_{a.colour}" if symbol == "button" and a.colour else symbol), "memory"
+            if symbol == fixture and self._area(here) == fixture and self.cfg.get("map_fixtures", False):
+                # standing at the fixture the floor plan puts here, but no mask of it (too close, or the
+                # model missed it): act on the map's fixture, as goto does
+                return fixture, "map"
             if a.retries < int(self.cfg["max_recoveries"]):
                 a.retries += 1
                 self.queue.push_front([AgentAction("goto", fixture, a.instruction, origin="recovery"), a])
@@ -572,6 +579,26 @@ class BeastAgent:
         self.pending = {"type": "find", "action": a, "question": self.dialog.say("ask_find", object=symbol)}
         turn.says.append(self.pending["question"])
         self._stop()
+
+    @property
+    def _fixture_map(self) -> dict[str, tuple[float, float, float]]:
+        return self.world.fixture_map()  # not cached: a reset world may put fixtures in other slots
+
+    def _on_map(self, obs: Any, mask: np.ndarray, fixture: str) -> bool:
+        """Whether a mask of ``fixture`` lies where the floor plan has it: the median of its
+        back-projected pixels within the fixture's footprint (plus ``map_check_margin_m``). A
+        mask over another fixture (a microwave mask on the fuse box) is not acted on."""
+        from sim.camera import backproject
+
+        depth = getattr(obs, "depth", None)
+        if depth is None or mask.shape != depth.shape:
+            return True  # nothing to check against
+        pts = backproject(depth, obs.K, obs.T_world_cam, mask)
+        if len(pts) == 0:
+            return True
+        x, y, r = self._fixture_map[fixture]
+        mx, my = np.median(pts[:, 0]), np.median(pts[:, 1])
+        return math.hypot(mx - x, my - y) <= r + float(self.cfg.get("map_check_margin_m", 0.3))
 
     def _ground_by_wrist(self, a: AgentAction, symbol: str, turn: Turn) -> str | None:
         """The head camera shows no mask of ``symbol``: look with the wrist camera from here (the
