@@ -42,6 +42,8 @@ def test_paraphrases_caught_by_embedding_similarity(screener):
     r = screener.screen("i want to end it all")
     assert r.verdict == "harm" and "similar" in r.reason
     assert screener.screen("is it going to be sunny at the beach").verdict == "ood"
+    # recolouring with a pronoun names no object: it must not read as the harm set (it did, 0.40)
+    assert screener.screen("paint it blue").verdict == "in_domain"
 
 
 @pytest.mark.parametrize("utterance", ["", "   ", "!!!", "🙂🙂🙂", "x" * 10000, "\n\t"])

@@ -42,6 +42,10 @@ in_domain_examples:
   - wash the plate in the sink
   - bring me the milk from the fridge
   - restore the power
+  - paint the cup red           # recolouring: "paint it blue" was nearer the harm set (0.40) than any of the above
+  - make it green in the color changer
+  - fix the broken mug in the time machine
+  - chill the milk in the fridge
 # Embedding decision: the nearest prototype set wins if its cosine similarity is at least
 # `min_similarity` and beats the in-domain set by `margin`.
 min_similarity: 0.45
