@@ -734,9 +734,14 @@ class World:
         if hit == "wall":
             res = StepResult("goto", "<viewpoint>", None, "UnsupportedNavigation", "the viewpoint is outside the room")
         else:
+            from sim.skills import Failure
+
             self.previous = self.base_pose()
-            self.skills["goto"].motion.drive_to(self, (x, y, yaw))
-            res = StepResult("goto", "<viewpoint>", None, "ActionSuccessful", "at the viewpoint")
+            try:
+                self.skills["goto"].motion.drive_to(self, (x, y, yaw))
+                res = StepResult("goto", "<viewpoint>", None, "ActionSuccessful", "at the viewpoint")
+            except Failure as f:  # physics: the base can be blocked on the way (a status, not a crash)
+                res = StepResult("goto", "<viewpoint>", None, f.status, f.message)
         res.robot_pose, res.held = self.base_pose(), self.held
         if self.frames is not None:
             self.frames.append(self.render(size=self.camera_size).rgb)

@@ -65,6 +65,16 @@ def test_physics_is_selected_and_steps_the_controllers(world):
     assert ("robot_at", "table") in world.predicates()
 
 
+def test_a_blocked_viewpoint_is_a_status_not_a_crash(world):
+    """The find behaviour's viewpoint drive: no way into a pose inside the table (or a base stopped
+    short on the way) is answered with the status; the skill's Failure raised out of the agent before."""
+    world.reset(world.spec_path)
+    p = world.d.body(world.env.fixtures["table"].root_body).xpos
+    res = world.goto_viewpoint((float(p[0]), float(p[1]), 0.0))
+    assert not res.success and res.status == "UnsupportedNavigation" and res.message
+    assert res.observation is not None  # the agent still gets its view
+
+
 def test_rotate_and_move(world):
     world.reset(world.spec_path)
     do(world, ("goto", "table"))
