@@ -520,8 +520,10 @@ class BeastAgent:
         if ref.anchor == symbol:
             ref = Referring()
         dets = self._detections(obs)
-        if symbol in self._fixture_map and self.cfg.get("map_check", False):
-            dets = [d for d in dets if d.label != symbol or self._on_map(obs, d.mask, symbol)]
+        # not cached: a reset world may put fixtures in other slots
+        footprint = self.world.fixture_map().get(symbol) if self.cfg.get("map_check", False) else None
+        if footprint is not None:
+            dets = [d for d in dets if d.label != symbol or self._on_map(obs, d.mask, footprint)]
         res = self.grounder.ground(obs, symbol, a.instruction, dets, colour=a.colour, referring=ref)
         if not res.found and ref.relation is not None and res.candidates:  # the reference did not hold: any of them
             return max(res.candidates, key=lambda d: d.area)
@@ -580,14 +582,11 @@ class BeastAgent:
         turn.says.append(self.pending["question"])
         self._stop()
 
-    @property
-    def _fixture_map(self) -> dict[str, tuple[float, float, float]]:
-        return self.world.fixture_map()  # not cached: a reset world may put fixtures in other slots
-
-    def _on_map(self, obs: Any, mask: np.ndarray, fixture: str) -> bool:
-        """Whether a mask of ``fixture`` lies where the floor plan has it: the median of its
-        back-projected pixels within the fixture's footprint (plus ``map_check_margin_m``). A
-        mask over another fixture (a microwave mask on the fuse box) is not acted on."""
+    def _on_map(self, obs: Any, mask: np.ndarray, footprint: tuple[float, float, float]) -> bool:
+        """Whether a fixture's mask lies where the floor plan has it: the median of its
+        back-projected pixels within the fixture's ``footprint`` ((x, y, radius), World.fixture_map)
+        plus ``map_check_margin_m``. A mask over another fixture (a microwave mask on the fuse box)
+        is not acted on."""
         from sim.camera import backproject
 
         depth = getattr(obs, "depth", None)
@@ -596,7 +595,7 @@ class BeastAgent:
         pts = backproject(depth, obs.K, obs.T_world_cam, mask)
         if len(pts) == 0:
             return True
-        x, y, r = self._fixture_map[fixture]
+        x, y, r = footprint
         mx, my = np.median(pts[:, 0]), np.median(pts[:, 1])
         return math.hypot(mx - x, my - y) <= r + float(self.cfg.get("map_check_margin_m", 0.3))
 
