@@ -165,15 +165,6 @@ def threshold_sweep(
     return rows
 
 
-def choose_operating_point(sweep: Sequence[dict], criterion: str = "f1") -> dict:
-    """The sweep row with the best ``criterion`` (``f1``, ``arena_mAP`` or ``arena_mAR``); ties: the lower threshold."""
-    if not sweep:
-        raise ValueError("empty threshold sweep: no frames to calibrate on")
-    if criterion not in ("f1", "arena_mAP", "arena_mAR"):
-        raise ValueError(f"criterion={criterion!r}: use f1, arena_mAP or arena_mAR")
-    return max(sweep, key=lambda r: (round(r[criterion], 9), -r["score_threshold"]))
-
-
 def sweep_png(sweeps: dict[str, Sequence[dict]], path: str, chosen: float | None = None, title: str = "") -> str:
     """Arena mAP / mAR / F1 against the score threshold, one line style per split (e.g. val, test)."""
     import matplotlib

@@ -195,16 +195,13 @@ def test_arena_policy_and_confusion_on_hand_made_masks():
 
 def test_threshold_sweep_trades_precision_for_recall():
     """At a low threshold the low-confidence wrong counter mask counts; above it only the right ones."""
-    from eval.vision_metrics import choose_operating_point, threshold_sweep
+    from eval.vision_metrics import threshold_sweep
 
     gt, counter, apple, hit = _counter_apple()
     preds = [[Detection("counter", 0.9, counter), Detection("counter", 0.4, hit), Detection("apple", 0.6, apple)]]
     sweep = threshold_sweep(preds, [gt], ["counter", "apple"], [0.3, 0.5, 0.7])
     assert [r["arena_mAP"] for r in sweep] == [pytest.approx(0.75), pytest.approx(1.0), pytest.approx(0.5)]
     assert [r["arena_mAR"] for r in sweep] == [pytest.approx(1.0), pytest.approx(1.0), pytest.approx(0.5)]
-    assert choose_operating_point(sweep)["score_threshold"] == 0.5
-    with pytest.raises(ValueError, match="criterion"):
-        choose_operating_point(sweep, "accuracy")
 
 
 def test_repeat_factor_sampling_favours_frames_with_rare_classes():

@@ -179,8 +179,10 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
         if cfg.get("init_from"):
             init_weights(model, Path(cfg.init_from), config)
     resumed_from = progress.step
-    weights = repeat_factors(frames, float(tr.repeat_factor_threshold))
-    draw_p = weights / weights.sum() if float(tr.repeat_factor_threshold) > 0 else None
+    draw_p = None
+    if float(tr.repeat_factor_threshold) > 0:
+        weights = repeat_factors(frames, float(tr.repeat_factor_threshold))
+        draw_p = weights / weights.sum()
     model.train()
     t0, window = time.perf_counter(), []
     run_start = t0  # max_minutes counts from the start of this run, not from the last checkpoint
@@ -195,9 +197,10 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
         step = progress.step
         rng = np.random.default_rng([int(cfg.seed), step])
         torch.manual_seed(_hash_int(f"{cfg.seed}/{step}"))
-        picks = rng.choice(len(frames), size=int(tr.batch_size), p=draw_p) if draw_p is not None else None
-        if picks is None:
+        if draw_p is None:  # uniform: the same draws as before repeat-factor sampling existed
             picks = rng.integers(0, len(frames), int(tr.batch_size))
+        else:
+            picks = rng.choice(len(frames), size=int(tr.batch_size), p=draw_p)
         batch = [processor.sample(frames[i], rng) for i in picks]
         images = [b[0].to(device) for b in batch]
         targets = [{k: v.to(device) for k, v in b[1].items()} for b in batch]
