@@ -334,15 +334,24 @@ class Grounder:
         colours: ColourTable | None = None,
         score_threshold: float = 0.5,
         on_tolerance: float = 0.06,
+        fallback_threshold: float | None = None,
     ):
         self.backend, self.colours = backend, colours or ColourTable.load()
         self.score_threshold, self.on_tolerance = float(score_threshold), float(on_tolerance)
+        # no mask of the asked-for class at score_threshold: its most confident one at this score or more
+        self.fallback_threshold = None if fallback_threshold is None else float(fallback_threshold)
 
     @classmethod
     def from_config(cls, path: str | Path | None = None, **overrides: Any) -> Grounder:
         cfg = {**load_vision_config(path), **overrides}
         colours_path = Path(path).parent / cfg["colours"] if path else CONF_DIR / cfg.get("colours", "colours.yaml")
-        return cls(make_backend(cfg), ColourTable.load(colours_path), cfg["score_threshold"], cfg["on_tolerance_m"])
+        return cls(
+            make_backend(cfg),
+            ColourTable.load(colours_path),
+            cfg["score_threshold"],
+            cfg["on_tolerance_m"],
+            cfg.get("fallback_score_threshold"),
+        )
 
     def ground(
         self,
@@ -365,6 +374,14 @@ class Grounder:
             colour = parse_colour(instruction, self.colours.names)
         ref = parse_referring(instruction) if referring is None else referring
         cands = candidates_of(dets, target, self.score_threshold, colour, rgb, self.colours)
+        low = self.fallback_threshold
+        if not cands and low is not None and low < self.score_threshold:
+            # the detector sees it but is unsure of the class (small objects): we know what we look for,
+            # so its most confident mask of that class counts, and only that one
+            weak = candidates_of(dets, target, low, colour, rgb, self.colours)
+            if weak and ref.relation is None:
+                best = max(weak, key=lambda d: d.score)
+                return GroundingResult(best, [best], colour, ref, f"fallback: best {target} below the threshold")
         if not cands:
             what = f"{colour} {target}" if colour else target
             return GroundingResult(None, [], colour, ref, f"no confident {what} mask in view")

@@ -181,6 +181,49 @@ def test_fixture_masks_are_checked_against_the_floor_plan(world):
     assert ("open", "fuse_box") in set(world.predicates())
 
 
+class _PlateSeenAsCup:
+    """The oracle's masks, but the plate is seen as a "cup" (a learned model's confusion)."""
+
+    name = "mislabelled"
+
+    def __init__(self, inner):
+        self.inner = inner
+
+    def detect(self, observation):
+        from train.vision.detection import Detection
+
+        return [
+            Detection("cup" if d.label == "plate" else d.label, d.score, d.mask) for d in self.inner.detect(observation)
+        ]
+
+
+def test_a_wrong_pickup_is_put_back_and_the_right_object_taken(world):
+    """The largest "cup" mask is the plate: the agent notices what it holds, puts the plate back,
+    skips masks where it put it, and takes the cup; without the recovery it keeps the plate."""
+    objects = [{"id": "plate", "on": "counter"}, {"id": "cup", "on": "counter"}]
+    _scene(world, objects=objects)
+    world.execute([("goto", "counter")])
+    agent = _agent(world, {"pick up the cup": [("pickup", "cup")]}, explore=False)
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.grounder.backend = _PlateSeenAsCup(agent.grounder.backend)
+    agent.start()
+    cups = [d for d in agent._detections(agent.obs) if d.label == "cup"]
+    assert len(cups) == 2  # the premise: the plate and the cup, both "cup", in view
+    turn = agent.handle("pick up the cup")
+    steps = [(s.action, s.target, s.status, s.message) for s in turn.steps]
+    assert world.held == "cup" and agent.belief.held == "cup", steps
+    assert [s.action for s in turn.steps] == ["pickup", "place", "pickup"], steps
+    assert turn.steps[0].message == "holding plate" and ("on", "plate", "counter") in set(world.predicates())
+    assert any("plate" in s and "cup" in s for s in turn.says)
+    _scene(world, objects=objects)
+    world.execute([("goto", "counter")])
+    agent.cfg = {**agent.cfg, "recover_wrong_target": False}
+    fresh = agent.new_session()
+    fresh.start()
+    fresh.handle("pick up the cup")
+    assert world.held == "plate"
+
+
 def test_belief_refuses_a_second_pickup_and_explains_errors(world):
     _scene(world, powered=False, objects=[{"id": "apple", "on": "counter"}, {"id": "bread", "on": "counter"}])
     table = {

@@ -323,6 +323,28 @@ def test_referring_expressions_on_a_synthetic_scene():
     assert choose_mask(dets, "mug", 0.95) is None  # below the confidence threshold
 
 
+def test_grounder_falls_back_to_the_best_weak_mask_of_the_asked_for_class():
+    class Obs:
+        rgb = np.zeros((16, 16, 3), np.uint8)
+
+    def box(r0, c0, n):
+        m = np.zeros((16, 16), bool)
+        m[r0 : r0 + n, c0 : c0 + n] = True
+        return m
+
+    small, big, other = box(0, 0, 2), box(4, 4, 6), box(10, 10, 4)
+    weak = [Detection("bread", 0.3, small), Detection("bread", 0.27, big), Detection("lemon", 0.6, other)]
+    strict = Grounder(OracleBackend())  # the paper's rule: nothing below 0.5
+    assert not strict.ground(Obs(), "bread", detections=weak).found
+    lenient = Grounder(OracleBackend(), fallback_threshold=0.25)
+    res = lenient.ground(Obs(), "bread", detections=weak)
+    assert res.detection is weak[0] and res.candidates == [weak[0]] and res.reason.startswith("fallback")
+    assert not lenient.ground(Obs(), "bread", detections=[Detection("bread", 0.2, big)]).found  # below both
+    confident = [*weak, Detection("bread", 0.9, other)]  # a confident mask: the paper's rule, no fallback
+    assert lenient.ground(Obs(), "bread", detections=confident).detection is confident[-1]
+    assert Grounder.from_config().fallback_threshold == 0.25  # conf/runtime/vision.yaml
+
+
 def test_bad_input_gives_clear_errors_or_empty_results():
     gt, counter, _, _ = _counter_apple()
     with pytest.raises(VisionInputError, match="does not match"):

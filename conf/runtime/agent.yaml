@@ -13,6 +13,9 @@ wrist_grounding: true        # no mask in the head camera: look with the wrist c
 map_check: true              # a fixture's mask must lie where the floor plan has that fixture (depth back-projection)
 map_check_margin_m: 0.3      # ... within its footprint plus this margin
 map_fixtures: true           # at a fixture with no mask of it in view: act on the floor plan's fixture (as goto does)
+recover_wrong_target: true  # the world acted on another object than asked (a wrong learned mask): put a wrong
+                             # pickup back, avoid that spot for the object, and try again (max_recoveries)
+wrong_target_radius_m: 0.08  # ... masks of the object whose centre lies this close to such a spot are skipped
 explore_on_find: true        # RoboEXP: build the ACSG when a find starts and reach hidden objects by its plan
 find:
   max_viewpoints: 13         # static viewpoints visited before giving up
@@ -71,6 +74,8 @@ phrases:
         "That's outside what I can do here. I can move things around, heat, cool, clean and paint them."]
   already_holding: ["Hmm, I'm already holding the {held}, so I can't pick up the {object}.",
                     "My hand is full with the {held}, so I can't take the {object}. Where should I put the {held}?"]
+  wrong_object: ["Oops, that's the {held}, not the {object}. I'll put it back and look again.",
+                 "Hmm, I picked up the {held} instead of the {object}. Putting it back."]
   already_have: ["I'm already holding the {object}.", "I have the {object} already."]
   not_holding: ["I'm not holding anything. What should I pick up first?", "My hands are empty, so there is nothing to put down. What should I pick up?"]
   already_open: ["The {object} is already open.", "It's open already."]

@@ -4,6 +4,8 @@ backend: oracle
 checkpoint_dir: artifacts/runtime_vision   # maskrcnn: the packaged weights (relative to the working directory)
 device: cpu
 score_threshold: 0.5      # candidate masks below this confidence are ignored (the paper's threshold)
+fallback_score_threshold: 0.25  # no mask of the asked-for class at score_threshold: its most confident one
+                          # at this score or more (small movables score 0.3-0.5 from the fixture; null: off)
 min_pixels: 4             # oracle: instances smaller than this are not candidates
 colours: colours.yaml     # beside this file
 on_tolerance_m: 0.06      # "the X on the Y": X's lowest points within this of Y's top, centre over Y

@@ -169,6 +169,8 @@ class BeastAgent:
         self.perception = perception
         self._colour_of: dict[str, str] = {}  # the colour last said of an object, for pronouns
         self._instance_of: dict[tuple[str, str], str] = {}  # (symbol, colour) -> instance the world named
+        self._grounded: tuple[Any, np.ndarray] | None = None  # (observation, mask) of the last mask chosen
+        self._avoid: dict[str, list[np.ndarray]] = {}  # symbol -> points where a mask of it was something else
         self.notes: list[str] = []  # what went wrong inside the agent (for transcripts and people)
 
     @classmethod
@@ -444,7 +446,10 @@ class BeastAgent:
         if how == "deferred":
             return None
         placed = self.belief.held
+        self._grounded = None if how not in ("mask", "wrist") else self._grounded
         res = self._execute(a, target, how, turn)
+        if self._wrong_target(a, how, res, turn):
+            return None
         if res.success:
             sym = instance_symbol(res.resolved) if res.resolved else a.target
             if a.colour and sym == instance_symbol(a.target):
@@ -462,6 +467,42 @@ class BeastAgent:
             return sym
         self._handle_error(a, res, turn)
         return None
+
+    def _wrong_target(self, a: AgentAction, how: str, res: Any, turn: Turn) -> bool:
+        """The world acted on another object than the one asked for (a learned mask of the wrong
+        thing): remember where that mask was, undo a wrong pickup by putting it back, and try the
+        action again without it. False when the target was right (or nothing can be done)."""
+        asked = instance_symbol(a.target)
+        got = instance_symbol(res.resolved) if res.resolved else None
+        if (
+            how not in ("mask", "wrist")
+            or got is None
+            or got == asked
+            or asked not in self.onto.kinds["movable"]
+            or self._grounded is None
+            or not self.cfg.get("recover_wrong_target", False)
+        ):
+            return False
+        obs, mask = self._grounded
+        point = self._mask_point(obs, mask)
+        if a.action == "pickup" and res.success:  # holding the wrong thing: put it back where it was taken
+            turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
+            here = self._area(tuple(self.obs.robot_pose))
+            back = self._timed_execute(turn, lambda: self.world.execute([("place", here)])[-1])
+            self._log(turn, AgentAction("place", here), "map", back)
+            if not back.success:
+                turn.says.append(self.dialog.error(back.status, here))
+                turn.failed = True
+                self._stop(clear=True)
+            point = self.world.target_point(res.resolved)  # where the hand let it go
+        if point is None:
+            return False
+        self._avoid.setdefault(asked, []).append(np.asarray(point, float))
+        if a.retries >= int(self.cfg["max_recoveries"]):
+            return False
+        a.retries += 1
+        self.queue.push_front(a)
+        return True
 
     def _resolve_none(self, a: AgentAction, turn: Turn) -> str | None:
         held = self.belief.held
@@ -524,10 +565,31 @@ class BeastAgent:
         footprint = self.world.fixture_map().get(symbol) if self.cfg.get("map_check", False) else None
         if footprint is not None:
             dets = [d for d in dets if d.label != symbol or self._on_map(obs, d.mask, footprint)]
+        if self._avoid.get(symbol):
+            dets = [d for d in dets if d.label != symbol or not self._avoided(obs, d.mask, symbol)]
         res = self.grounder.ground(obs, symbol, a.instruction, dets, colour=a.colour, referring=ref)
+        det = res.detection
         if not res.found and ref.relation is not None and res.candidates:  # the reference did not hold: any of them
-            return max(res.candidates, key=lambda d: d.area)
-        return res.detection
+            det = max(res.candidates, key=lambda d: d.area)
+        if det is not None:
+            self._grounded = (obs, det.mask)
+        return det
+
+    def _mask_point(self, obs: Any, mask: np.ndarray) -> np.ndarray | None:
+        """The median of a mask's depth-back-projected pixels (world frame), or None without depth."""
+        from sim.camera import backproject
+
+        depth = getattr(obs, "depth", None)
+        if depth is None or mask.shape != depth.shape:
+            return None
+        pts = backproject(depth, obs.K, obs.T_world_cam, mask)
+        return np.median(pts, axis=0) if len(pts) else None
+
+    def _avoided(self, obs: Any, mask: np.ndarray, symbol: str) -> bool:
+        """Whether a mask lies where a mask of ``symbol`` turned out to be another object."""
+        p = self._mask_point(obs, mask)
+        r = float(self.cfg.get("wrong_target_radius_m", 0.08))
+        return p is not None and any(float(np.linalg.norm(p - q)) <= r for q in self._avoid[symbol])
 
     def _ground(self, a: AgentAction, turn: Turn) -> tuple[Any, str]:
         """(target for World.execute, how it was grounded); ``deferred`` when other actions must come first."""
@@ -699,6 +761,16 @@ class BeastAgent:
             if box:
                 self.belief.open[box] = False
                 sym = box
+                if a.origin == "plan" and a.retries < int(self.cfg["max_recoveries"]):
+                    # its own retrieval plan put the object elsewhere (a learned graph's guess): the world
+                    # says which box holds it, so open that box and take it, without asking
+                    a.retries += 1
+                    fix = [
+                        AgentAction("goto", box, a.instruction, origin="recovery"),
+                        AgentAction("open", box, a.instruction, origin="recovery"),
+                    ]
+                    self.queue.push_front([*fix, a])
+                    return
         turn.says.append(self.dialog.error(res.status, sym))
         turn.failed = True
         self._stop(clear=True)
@@ -728,7 +800,16 @@ class BeastAgent:
         t0 = time.perf_counter()
         if self.explorer is None:
             self.explorer = self.explorer_factory(self.world)
-            self.explorer.explore()
+            # the learned backend (shared with the explorer) keeps what we look for at the fallback score
+            backend = self.explorer.perception.backend
+            focus = self.grounder.fallback_threshold is not None and hasattr(backend, "focus")
+            if focus:
+                backend.focus = {symbol: self.grounder.fallback_threshold}
+            try:
+                self.explorer.explore()
+            finally:
+                if focus:
+                    backend.focus = {}
         turn.timing["execute_ms"] += (time.perf_counter() - t0) * 1000
         self.belief.open.clear()  # the explorer restored what it opened; the agent re-learns the rest
         self.obs = self.world.observe()

@@ -132,6 +132,7 @@ class LearnedVision:
 
     def __init__(self, model: Any, score_threshold: float = 0.5):
         self.model, self.score_threshold = model, float(score_threshold)
+        self.focus: dict[str, float] = {}  # label -> a lower threshold for what is being searched for
 
     @classmethod
     def from_checkpoint(cls, checkpoint_dir: str, score_threshold: float = 0.5, device: str = "cpu") -> LearnedVision:
@@ -141,7 +142,8 @@ class LearnedVision:
 
     def detect(self, view: View) -> list[Detection]:
         dets = self.model.predict([np.ascontiguousarray(view.rgb)])[0]
-        return [Detection(d.label, d.mask, float(d.score)) for d in dets if d.score >= self.score_threshold]
+        thr, focus = self.score_threshold, self.focus
+        return [Detection(d.label, d.mask, float(d.score)) for d in dets if d.score >= focus.get(d.label, thr)]
 
 
 def make_backend(name: str, cfg: dict[str, Any]) -> VisionBackend:
