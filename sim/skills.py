@@ -64,10 +64,11 @@ ROTATIONS = {"left_45": 45.0, "left_90": 90.0, "right_45": -45.0, "right_90": -9
 class Failure(Exception):
     """A precondition that failed: the status and a one-line reason."""
 
-    def __init__(self, status: str, message: str):
+    def __init__(self, status: str, message: str, resolved: str | None = None):
         assert status in STATUSES, status
         super().__init__(message)
         self.status, self.message = status, message
+        self.resolved = resolved  # the instance a mask resolved to, when the action is refused for it
 
 
 # -- motion backends -------------------------------------------------------------------------
@@ -296,7 +297,7 @@ class Skill(ABC):
             message, obs = self.run(world, resolved)
             return OK, resolved, message, obs
         except Failure as f:
-            return f.status, resolved, f.message, None
+            return f.status, resolved or f.resolved, f.message, None
 
     # target handling ---------------------------------------------------------------------
     def resolve(self, world: World, target: Any) -> str:
@@ -308,8 +309,8 @@ class Skill(ABC):
             symbol = instance_symbol(inst)
             if symbol.endswith("_start"):
                 symbol, inst = symbol.removesuffix("_start"), inst.removesuffix("_start")
-            if not onto.is_afforded(self.action, symbol):
-                raise Failure("InvalidCommand", f"{self.action} is not afforded by {symbol}")
+            if not onto.is_afforded(self.action, symbol):  # the metadata still says what the mask was
+                raise Failure("InvalidCommand", f"{self.action} is not afforded by {symbol}", resolved=inst)
             return inst
         target = str(target)
         symbol = target if target in onto.object_index else instance_symbol(target)

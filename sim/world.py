@@ -536,6 +536,10 @@ class World:
                     return self.d.site_xpos[sid].copy()
         return self.d.xpos[self.env.fixture_body_ids[instance]].copy()
 
+    def object_radius(self, instance: str) -> float:
+        """A movable's horizontal radius (its size in the hand), 0 for anything else."""
+        return st.object_extent(self, instance).radius if instance in self.env.movables else 0.0
+
     def hover_point(self, instance: str) -> np.ndarray:
         """A point over ``instance`` for a reach that pours, fills or cleans above it."""
         hover = float(self.cfg["robot"]["ik"]["hover"])

@@ -170,7 +170,7 @@ class BeastAgent:
         self._colour_of: dict[str, str] = {}  # the colour last said of an object, for pronouns
         self._instance_of: dict[tuple[str, str], str] = {}  # (symbol, colour) -> instance the world named
         self._grounded: tuple[Any, np.ndarray] | None = None  # (observation, mask) of the last mask chosen
-        self._avoid: dict[str, list[np.ndarray]] = {}  # symbol -> points where a mask of it was something else
+        self._avoid: dict[str, list[tuple[np.ndarray, float]]] = {}  # symbol -> (point, radius): another object
         self.notes: list[str] = []  # what went wrong inside the agent (for transcripts and people)
 
     @classmethod
@@ -485,7 +485,8 @@ class BeastAgent:
             return False
         obs, mask = self._grounded
         point = self._mask_point(obs, mask)
-        if a.action == "pickup" and res.success:  # holding the wrong thing: put it back where it was taken
+        put_back = a.action == "pickup" and res.success
+        if put_back:  # holding the wrong thing: put it back where it was taken
             turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
             here = self._area(tuple(self.obs.robot_pose))
             back = self._timed_execute(turn, lambda: self.world.execute([("place", here)])[-1])
@@ -495,10 +496,14 @@ class BeastAgent:
                 turn.failed = True
                 self._stop(clear=True)
             point = self.world.target_point(res.resolved)  # where the hand let it go
-        if point is None:
-            return False
-        self._avoid.setdefault(asked, []).append(np.asarray(point, float))
-        if a.retries >= int(self.cfg["max_recoveries"]):
+        if point is not None:  # a mask's centre may lie anywhere on the object: its size counts
+            r = float(self.cfg.get("wrong_target_radius_m", 0.08)) + self.world.object_radius(res.resolved)
+            self._avoid.setdefault(asked, []).append((np.asarray(point, float), r))
+        if point is None or a.retries >= int(self.cfg["max_recoveries"]):
+            if put_back:  # the wrong object is back: this pickup did not happen
+                turn.says.append(self.dialog.say("find_failed", object=asked))
+                turn.failed = True
+                self._stop(clear=True)
             return False
         a.retries += 1
         self.queue.push_front(a)
@@ -588,8 +593,7 @@ class BeastAgent:
     def _avoided(self, obs: Any, mask: np.ndarray, symbol: str) -> bool:
         """Whether a mask lies where a mask of ``symbol`` turned out to be another object."""
         p = self._mask_point(obs, mask)
-        r = float(self.cfg.get("wrong_target_radius_m", 0.08))
-        return p is not None and any(float(np.linalg.norm(p - q)) <= r for q in self._avoid[symbol])
+        return p is not None and any(float(np.linalg.norm(p - q)) <= r for q, r in self._avoid[symbol])
 
     def _ground(self, a: AgentAction, turn: Turn) -> tuple[Any, str]:
         """(target for World.execute, how it was grounded); ``deferred`` when other actions must come first."""
@@ -761,9 +765,10 @@ class BeastAgent:
             if box:
                 self.belief.open[box] = False
                 sym = box
-                if a.origin == "plan" and a.retries < int(self.cfg["max_recoveries"]):
-                    # its own retrieval plan put the object elsewhere (a learned graph's guess): the world
-                    # says which box holds it, so open that box and take it, without asking
+                searching = a.origin == "plan" or a.meta.get("searched")
+                if searching and a.retries < int(self.cfg["max_recoveries"]):
+                    # a search (or its own retrieval plan) found it in a closed box (a learned graph's
+                    # guess of where it was may be wrong): the world names the box, so open it and take it
                     a.retries += 1
                     fix = [
                         AgentAction("goto", box, a.instruction, origin="recovery"),
@@ -783,6 +788,7 @@ class BeastAgent:
     # -- find ---------------------------------------------------------------------------------------
     def _find(self, a: AgentAction, turn: Turn) -> None:
         symbol = instance_symbol(a.target)
+        a.meta["searched"] = True  # the user let it search: opening a box the object is in is part of that
         if self.explorer_factory is not None:
             try:
                 if self._find_by_exploring(a, symbol, turn):
