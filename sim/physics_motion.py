@@ -17,13 +17,17 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   fixtures overlap the real base's box).
 - **arm**: before any reach the kinematic IK of :mod:`sim.arm` checks that the pose exists (else
   ``TargetOutOfRange``, nothing moves) and gives the torso lift, the base roll and the arm posture.
+  The roll is bounded by :func:`roll_range`: the base's real footprint box must not go deeper into
+  a fixture (``World.base_roll_range``'s clearance circle let plans roll the base into the shelf
+  or counter in front, and the arm then stopped short of the object).
   Top-down moves (grasp, place, pour/fill/clean) use the operational-space controller (delta pose in
   the base frame towards a target moving at a capped speed; the IK posture is its null-space
   target). Sideways reaches (handles, buttons, switches), where the OSC from the tucked carry pose
   runs into joint limits, follow a joint-space path to the IK posture, tracked by a joint PD with
   the model's gravity/Coriolis torques written to the arm's torque actuators.
 - **pickup** (``grasp``): top-down over the object's centre across its narrow side (or over the
-  wall nearest the robot for rings: mugs, cups, bowls, tape), pre-grasp above, descend, close,
+  wall nearest the robot for rings: mugs, cups, bowls, tape), pre-grasp above (reached along a
+  joint-space path to its IK posture, ``grasp.joint_pre``), the OSC's straight descent, close,
   then a probe lift *without any assist*. Success needs contacts of both finger pads with the
   object, fingers stopped by it (not fully closed) and the object risen with the hand; otherwise
   ``ObjectNotPickedUp`` (missed or slipped; the hand opens and goes back). An object wider than
@@ -200,6 +204,50 @@ def footprint_check(world: World, yaw: float, doors: list | None = None) -> Call
         return None
 
     return collides
+
+
+def _footprint_points(world: World) -> np.ndarray:
+    """Points on the outline of the base's real footprint box (base frame, x forward)."""
+    x0, x1, y0, y1 = world.cfg["physics"]["base"]["footprint"]
+    u, v = np.linspace(x0, x1, 14), np.linspace(y0, y1, 8)
+    return np.vstack(
+        [
+            np.column_stack([u, np.full_like(u, y0)]),
+            np.column_stack([u, np.full_like(u, y1)]),
+            np.column_stack([np.full_like(v, x0), v]),
+            np.column_stack([np.full_like(v, x1), v]),
+        ]
+    )
+
+
+def footprint_overlap(world: World, x: float, y: float, yaw: float) -> int:
+    """How many outline points of the real footprint at (x, y, yaw) lie inside a fixture's box."""
+    pts = _footprint_points(world) @ _rz(yaw)[:2, :2].T + np.array([x, y])
+    n = 0
+    for name, fx in world.env.fixtures.items():
+        bid = world.env.fixture_body_ids[name]
+        p, R = world.d.xpos[bid][:2], world.d.xmat[bid].reshape(3, 3)[:2, :2]
+        local = (pts - p) @ R
+        ext = np.array([fx.size[1] / 2, fx.size[0] / 2])
+        n += int(np.sum(np.all(np.abs(local) <= ext, axis=1)))
+    return n
+
+
+def roll_range(world: World) -> tuple[float, float]:
+    """``World.base_roll_range`` for the real base: how far it can roll back and forth along its
+    heading before its footprint box enters a fixture (deeper than it already is)."""
+    x, y, yaw = world.base_pose()
+    lo, hi = world.base_roll_range()  # walls and the clearance circle
+    now = footprint_overlap(world, x, y, yaw)
+    out = []
+    for sign, limit in ((-1.0, -lo), (1.0, hi)):
+        free = 0.0
+        for s in np.arange(0.01, limit + 1e-9, 0.01):
+            if footprint_overlap(world, x + sign * s * math.cos(yaw), y + sign * s * math.sin(yaw), yaw) > now:
+                break
+            free = float(s)
+        out.append(sign * free)
+    return out[0], out[1]
 
 
 def free_near(world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -518,7 +566,7 @@ class PhysicsMotion(Motion):
         """
         m, d = world.m, world.d
         q0 = d.qpos.copy()
-        r = world.arm.solve(point, axis, roll=world.base_roll_range() if roll else (0.0, 0.0), label=label)
+        r = world.arm.solve(point, axis, roll=roll_range(world) if roll else (0.0, 0.0), label=label)
         sid = self._ctx(world)["site"]
         if fingers is not None:
             j7 = world._arm_qadr[6]
@@ -819,6 +867,12 @@ class PhysicsMotion(Motion):
         self._torso_goal, self._roll_goal = torso, roll
         body = world.env.movable_body_ids[obj]
         z0 = float(st.object_pos(world, obj)[2])
+        if gc.get("joint_pre", False):
+            # over the object along a joint-space path to the IK posture (the OSC from the tucked carry
+            # pose stalls short of far or low spots), then the OSC's straight descent from there
+            self._joint_reach(world, pre, DOWN, f"above the {obj}", fingers=R[:, 0])
+            _, R = self._grip_pose(world)
+            R = self._align(world, R[:, 0])  # pointing straight down, fingers as the posture has them
         ok = self._take(world, {body}, point, R, obj, pre)
         if ok:  # probe lift: the fingers alone must carry it
             g, _ = self._grip_pose(world)
@@ -868,7 +922,7 @@ class PhysicsMotion(Motion):
         off = self._offset(world, obj)
         lift = self.pc(world)["place"]["lift"]
         q0 = d.qpos.copy()
-        r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), DOWN, roll=world.base_roll_range())
+        r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), DOWN, roll=roll_range(world))
         d.qpos[:] = q0
         mujoco.mj_kinematics(m, d)
         return r.ok(world.arm.tolerance)

@@ -102,6 +102,21 @@ def test_pickup_holds_with_both_fingers_and_place_rests_on_the_table(world):
     assert not world.d.eq_active.any()
 
 
+def test_reach_plans_roll_the_real_base_only_up_to_the_fixture(world):
+    """The IK may roll the base along its heading; in physics only as far as the base's real
+    footprint box stays out of the fixture in front (the clearance circle allows more)."""
+    from sim.physics_motion import footprint_overlap, roll_range
+
+    world.reset(world.spec_path)
+    do(world, ("goto", "counter"))
+    x, y, yaw = world.base_pose()
+    lo, hi = roll_range(world)
+    assert 0.0 <= hi < world.base_roll_range()[1] and lo < 0.0  # forward: the counter's front is near
+    now = footprint_overlap(world, x, y, yaw)
+    ahead = hi + 0.05
+    assert footprint_overlap(world, x + ahead * math.cos(yaw), y + ahead * math.sin(yaw), yaw) > now
+
+
 def test_grasp_out_of_reach_is_target_out_of_range(world):
     world.reset(world.spec_path)
     do(world, ("goto", "counter"))
