@@ -1,0 +1,74 @@
+"""Physics-fidelity pickups only: goto and pickup of accessible objects on open surfaces, per class.
+
+    python benchmarks/bench_pickup.py [--first-seed 0] [--scenes 6] [--per-scene 3]
+
+For every seeded scene, up to ``--per-scene`` accessible objects resting on a fixture that is not
+a closed container (sorted by name) are each tried from a fresh reset: ``goto`` the object, then
+``pickup``. Prints one line per attempt (seed, object, support, status, message, wall time) and
+a Markdown table of successes per object class. A failed goto is reported and not counted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from sim import state as st  # noqa: E402
+from sim.objects import instance_symbol  # noqa: E402
+from sim.world import World  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--scenes", type=int, default=6)
+    ap.add_argument("--per-scene", type=int, default=3)
+    args = ap.parse_args()
+    world = World(args.first_seed, fidelity="physics")
+    tally: dict[str, list[int]] = defaultdict(lambda: [0, 0])
+    t_all = time.perf_counter()
+    for seed in range(args.first_seed, args.first_seed + args.scenes):
+        world.reset(seed)
+        objs = [
+            o
+            for o in sorted(world.active)
+            if world.is_accessible(o)
+            and (loc := st.location_of(world, o)) is not None
+            and loc[1] in world.env.fixtures
+            and loc[1] not in st.CONTAINERS
+        ][: args.per_scene]
+        for obj in objs:
+            world.reset(seed)
+            support = st.location_of(world, obj)
+            t0 = time.perf_counter()
+            g = world.execute([("goto", obj)])[0]
+            if not g.success:
+                print(f"seed {seed} {obj}: goto {g.status} ({g.message})", flush=True)
+                continue
+            r = world.execute([("pickup", obj)])[0]
+            tally[instance_symbol(obj)][0] += 1
+            tally[instance_symbol(obj)][1] += r.success
+            print(
+                f"seed {seed} {obj} on {support[1]}: {r.status} ({r.message}) {time.perf_counter() - t0:.1f} s",
+                flush=True,
+            )
+    n, k = sum(v[0] for v in tally.values()), sum(v[1] for v in tally.values())
+    print(
+        f"\nPickups in physics fidelity, seeds {args.first_seed}..{args.first_seed + args.scenes - 1}: "
+        f"{k}/{n}, {time.perf_counter() - t_all:.0f} s\n"
+    )
+    print("| object | attempts | held |\n|---|---|---|")
+    for sym, (a, b) in sorted(tally.items()):
+        print(f"| {sym} | {a} | {b} |")
+
+
+if __name__ == "__main__":
+    main()
