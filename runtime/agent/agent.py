@@ -171,6 +171,7 @@ class BeastAgent:
         self._instance_of: dict[tuple[str, str], str] = {}  # (symbol, colour) -> instance the world named
         self._grounded: tuple[Any, np.ndarray] | None = None  # (observation, mask) of the last mask chosen
         self._avoid: dict[str, list[tuple[np.ndarray, float]]] = {}  # symbol -> (point, radius): another object
+        self._avoid_ids: dict[str, set[str]] = {}  # symbol -> instances the world named when asked for it
         self.notes: list[str] = []  # what went wrong inside the agent (for transcripts and people)
 
     @classmethod
@@ -485,6 +486,7 @@ class BeastAgent:
             return False
         obs, mask = self._grounded
         point = self._mask_point(obs, mask)
+        self._avoid_ids.setdefault(asked, set()).add(res.resolved)
         put_back = a.action == "pickup" and res.success
         if put_back:  # holding the wrong thing: put it back where it was taken
             turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
@@ -685,6 +687,8 @@ class BeastAgent:
                 if det is None:
                     continue
                 iid = resolve_by_iou(det.mask, view.gt_instance, view.gt_ids)
+                if iid in self._avoid_ids.get(symbol, ()):
+                    continue  # the world named this one when it was asked for the symbol before
                 if iid is not None and iid in known:
                     return iid
             return None
