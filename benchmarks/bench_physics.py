@@ -39,6 +39,18 @@ from sim.world import World  # noqa: E402
 LIQUID = ("mug", "cup", "bowl")  # fill, clean and pour need one of these held
 
 
+def on_open_surfaces(world: World) -> list[str]:
+    """Accessible objects resting on a fixture that is not a container, sorted by name."""
+    return [
+        o
+        for o in sorted(world.active)
+        if world.is_accessible(o)
+        and (loc := st.location_of(world, o)) is not None
+        and loc[1] in world.env.fixtures
+        and loc[1] not in st.CONTAINERS
+    ]
+
+
 def episode(world: World, rng: np.random.Generator, log: list) -> None:
     """One attempt of every skill on the physics world; ``log`` gets (action, target, result, steps)."""
     motion = world.skills["goto"].motion
@@ -54,14 +66,7 @@ def episode(world: World, rng: np.random.Generator, log: list) -> None:
     run("rotate", str(rng.choice(["left_90", "right_90", "left_45"])))
     run("move", "backward")
     # pickup: an accessible object resting on an open surface
-    free = [
-        o
-        for o in sorted(world.active)
-        if world.is_accessible(o)
-        and (loc := st.location_of(world, o)) is not None
-        and loc[1] in world.env.fixtures
-        and loc[1] not in st.CONTAINERS
-    ]
+    free = on_open_surfaces(world)
     obj = str(rng.choice(free)) if free else None
     if obj is not None and run("goto", obj) and run("pickup", obj):
         if instance_symbol(obj) in LIQUID and run("goto", "sink"):

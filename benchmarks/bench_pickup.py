@@ -20,6 +20,9 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from bench_physics import on_open_surfaces  # noqa: E402
 
 from sim import state as st  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
@@ -37,14 +40,7 @@ def main() -> None:
     t_all = time.perf_counter()
     for seed in range(args.first_seed, args.first_seed + args.scenes):
         world.reset(seed)
-        objs = [
-            o
-            for o in sorted(world.active)
-            if world.is_accessible(o)
-            and (loc := st.location_of(world, o)) is not None
-            and loc[1] in world.env.fixtures
-            and loc[1] not in st.CONTAINERS
-        ][: args.per_scene]
+        objs = on_open_surfaces(world)[: args.per_scene]
         for obj in objs:
             world.reset(seed)
             support = st.location_of(world, obj)

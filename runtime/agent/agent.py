@@ -655,17 +655,11 @@ class BeastAgent:
         back-projected pixels within the fixture's ``footprint`` ((x, y, radius), World.fixture_map)
         plus ``map_check_margin_m``. A mask over another fixture (a microwave mask on the fuse box)
         is not acted on."""
-        from sim.camera import backproject
-
-        depth = getattr(obs, "depth", None)
-        if depth is None or mask.shape != depth.shape:
+        p = self._mask_point(obs, mask)
+        if p is None:
             return True  # nothing to check against
-        pts = backproject(depth, obs.K, obs.T_world_cam, mask)
-        if len(pts) == 0:
-            return True
         x, y, r = footprint
-        mx, my = np.median(pts[:, 0]), np.median(pts[:, 1])
-        return math.hypot(mx - x, my - y) <= r + float(self.cfg.get("map_check_margin_m", 0.3))
+        return math.hypot(p[0] - x, p[1] - y) <= r + float(self.cfg.get("map_check_margin_m", 0.3))
 
     def _ground_by_wrist(self, a: AgentAction, symbol: str, turn: Turn) -> str | None:
         """The head camera shows no mask of ``symbol``: look with the wrist camera from here (the
