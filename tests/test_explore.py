@@ -185,6 +185,29 @@ def test_retrieval_plan_takes_the_colour_asked_for(world):
     assert ex.retrieval_plan("cup", instances=True, colour="blue")[-1] == ("pickup", "cup")  # none blue: the first
 
 
+def test_a_lifted_object_is_never_left_in_the_hand(world):
+    """A learned graph names supports itself (its plate_2 is not the world's), and idle space can run out:
+    either way the object goes back where it was taken from and the gripper ends empty."""
+    import copy
+
+    import numpy as np
+
+    from runtime.explore.action_stack import ActionModule
+
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "cup", "on": "counter"}]))
+    origin = wr.object_pose(rw, "cup")[0]
+    am = ActionModule(rw, load_explore_config())
+    assert am.pick_to_idle("cup", "plate_2").ok and "cup" in am.moved
+    assert am.pick_back("cup").ok
+    assert world.held is None and float(np.linalg.norm(wr.object_pose(rw, "cup")[0] - origin)) < 0.02
+    cfg = copy.deepcopy(load_explore_config())
+    cfg["actions"]["idle_receptacles"] = []
+    full = ActionModule(rw, cfg).pick_to_idle("cup", "counter")
+    assert not full.ok and full.status == "ReceptacleIsFull"
+    assert world.held is None and float(np.linalg.norm(wr.object_pose(rw, "cup")[0] - origin)) < 0.02
+
+
 def test_nothing_hidden_ends_cleanly(world):
     ex, gt, before = explore(world, spec([{"id": "mug", "on": "table"}, {"id": "bread", "on": "counter"}]))
     found = [f for f in ex.report.found if f != "lever"]

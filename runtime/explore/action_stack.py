@@ -14,6 +14,7 @@ and counts interactions (open, close, pickup, place; ``goto`` is navigation).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -152,6 +153,8 @@ class ActionModule:
                 self.moved[obj].idle = receptacle
                 self.moved[obj].now = wr.object_pose(w, obj)[0]
                 return PrimitiveResult(True, r2.status, f"{obj} to idle space on the {receptacle}", total)
+        wr.place_at(w, origin[0], origin[1])  # nowhere to set it down: back where it was, not kept in hand
+        del self.moved[obj]
         return PrimitiveResult(False, "ReceptacleIsFull", f"no idle space for {obj}", total)
 
     def pick_back(self, obj: str) -> PrimitiveResult:
@@ -163,13 +166,24 @@ class ActionModule:
         r = self._run([("goto", obj), ("pickup", obj)])
         if not r.ok:
             return r
-        go = self._run([("goto", mv.support)]) if mv.support else PrimitiveResult(True, "", "", 0)
+        go = self._run([("goto", mv.support)]) if mv.support else PrimitiveResult(False, "", "", 0)
         if not go.ok:
-            return PrimitiveResult(False, go.status, go.message, r.interactions)
+            # a learned graph names its own nodes (its plate_2 need not be the world's): drive to the
+            # fixture the object was taken from instead, and never keep holding what is to be put back
+            near = self._fixture_near(mv.origin[0])
+            if near is not None:
+                self._run([("goto", near)])
         wr.place_at(w, mv.origin[0], mv.origin[1])
         self.log.append(("place", mv.support or "none", "ActionSuccessful"))
         del self.moved[obj]
         return PrimitiveResult(True, "ActionSuccessful", f"{obj} back in place", r.interactions + 1)
+
+    def _fixture_near(self, pos: np.ndarray) -> str | None:
+        """The fixture whose footprint centre is nearest to ``pos`` on the floor plan."""
+        plan = wr.unwrap(self.world).fixture_map()
+        if not plan:
+            return None
+        return min(plan, key=lambda f: math.hypot(plan[f][0] - float(pos[0]), plan[f][1] - float(pos[1])))
 
     def retrieval_steps(self, skill: str, target: str, idle: str) -> list[tuple[str, str]]:
         """Ontology actions for one ACSG action node in a retrieval plan."""
