@@ -281,6 +281,32 @@ def test_find_asks_first_then_reaches_a_hidden_object_by_the_scene_graph(world):
     assert any(s.grounded == "instance" for s in t.steps)  # the graph's plan named the instance
 
 
+def test_a_plan_step_on_a_cover_that_is_not_there_is_skipped(world):
+    """A learned graph can plan to lift a cover it misdetected; the world says there is no such object,
+    and the agent drops that lift and goes on with the rest of the plan."""
+    _scene(world, objects=[{"id": "mug", "on": "cabinet"}])
+    absent = next(m for m in ("banana", "lemon", "bread", "tape", "spoon") if not world.instances_of(m))
+    agent = _agent(world, {"find the mug": [("pickup", "mug")]})
+    make = agent.explorer_factory
+
+    def with_a_phantom_cover(w):
+        ex = make(w)
+        real = ex.retrieval_plan
+        ex.retrieval_plan = lambda *a, **k: (
+            [("goto", absent), ("pickup", absent), ("goto", "table"), ("place", "table")] + real(*a, **k)
+        )
+        return ex
+
+    agent.explorer_factory = with_a_phantom_cover
+    agent.start()
+    agent.handle("find the mug")
+    t = agent.handle("yes")
+    assert world.held == "mug" and t.steps[-1].status == "ActionSuccessful", [str(s) for s in t.steps]
+    assert [s.status for s in t.steps if s.target == absent] == ["TargetInaccessible"]  # tried once, then skipped
+    assert not any(s.action == "place" for s in t.steps)  # nor set down what it never held
+    assert any(f"{absent} skipped" in n for n in agent.notes)
+
+
 def test_go_back_returns_to_where_the_object_was(world):
     _scene(world)
     agent = _agent(world, {"go to the fridge": [("goto", "fridge")], "go to the sink": [("goto", "sink")]})

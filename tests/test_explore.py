@@ -410,3 +410,23 @@ def test_a_learned_backends_own_node_ids_are_aligned_before_scoring(world):
     m = score(ex, gt, before, state_snapshot(rw), closed)
     assert m.ged == graph_edit_distance(aligned, gt) < raw / 4
     assert m.object_recovery == 1.0 and m.state_recovery == 1.0
+
+
+def test_a_learned_node_is_acted_on_as_the_object_where_it_was_seen(world):
+    """Without hints the explorer names the world's cup_2 `cup` (its first cup); there is no `cup` in
+    the world, so the robot points at where it saw it and the world resolves cup_2 there."""
+    from runtime.explore.perception import Detection, OracleVision
+
+    class Hintless(OracleVision):
+        def detect(self, view):
+            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
+
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "cup_2", "on": "table"}, {"id": "apple", "under": "cup_2"}]))
+    before = state_snapshot(rw)
+    ex = Explorer(rw, backend=Hintless(8))
+    ex.explore()
+    assert "cup" in ex.graph.objects and "cup_2" not in ex.graph.objects
+    assert ("pick:cup", "apple", "reveals") in ex.graph.edges, ex.report.failures
+    assert [t for a, t, s in ex.actions.log if a == "pickup" and s == "ActionSuccessful"] == ["cup", "cup"]
+    assert world.held is None and state_snapshot(rw) == before

@@ -21,6 +21,7 @@ camera:                      # the virtual wrist camera ("move wrist camera to [
   inspect_distance: 0.85     # inspect view of an opened fixture: camera this far out from its front face
   inspect_above: 0.45        # ... and this far above the region it looks at
   inspect_depth: 0.2         # ... looking this far behind the face (at most half the fixture's depth)
+  inspect_from_map: true     # learned vision: aim the inspect view at the floor plan's inside region, not the estimated frame
   drawer_look_ahead: 0.13    # an open drawer: look at a point this far out from the closed handle ...
   drawer_look_below: 0.04    # ... and this far below it ...
   drawer_inspect_out: 0.45   # ... from this far further out ...
@@ -65,6 +66,7 @@ actions:
   idle_receptacles: [counter, table, shelf, sink]   # "idle space" for lifted covers and moved blockers
   max_steps: 200             # explorer loop guard (popped stack entries)
   obstruction_retries: 2     # an open is re-verified this often after moving blockers
+  resolve_radius_m: 0.15     # learned vision: a node is acted on as the object within this of where it was seen
 
 metrics:
   align_max_distance: 0.5    # learned vision: a node matches a ground-truth instance of its label this close (m)

@@ -702,20 +702,9 @@ class BeastAgent:
         if self.perception is None:
             return
         w = self.world
-        fx = w.env.fixtures.get(fixture)
-        if fx is None or "inside" not in fx.site_names:
+        view = self.perception.inside_view(fixture, f"inspect_{fixture}")
+        if view is None:
             return
-        inside = w.d.site(fx.name_of("inside")).xpos.copy()
-        x, y, _ = w.base_pose()
-        out = np.array([x - inside[0], y - inside[1]])
-        out /= max(float(np.linalg.norm(out)), 1e-6)
-        c = self.perception.cfg["camera"]
-        drawer = fixture == "drawer"  # a drawer is looked into from above, a door from in front
-        eye = inside + np.array([out[0], out[1], 0.0]) * float(
-            c["drawer_inspect_out" if drawer else "inspect_distance"]
-        )
-        eye[2] += float(c["drawer_inspect_above" if drawer else "inspect_above"])
-        view = self.perception.render_at(self.perception.clamp_to_reach(eye), inside, f"inspect_{fixture}")
         movables = set(self.onto.kinds["movable"])
         for det in self.perception.backend.detect(view):
             if det.label in movables:
@@ -758,6 +747,8 @@ class BeastAgent:
             goto = AgentAction("goto", a.target, a.instruction, a.colour, origin="recovery", meta=dict(a.meta))
             self.queue.push_front([AgentAction("look_around", origin="recovery"), goto, a])
             return
+        if self._skip_absent_cover(a, res):
+            return
         if res.status == "ReceptacleIsClosed" and res.resolved:
             box = self._closed_box(a, res)
             if box:
@@ -777,6 +768,32 @@ class BeastAgent:
         turn.says.append(self.dialog.error(res.status, sym))
         turn.failed = True
         self._stop(clear=True)
+
+    def _skip_absent_cover(self, a: AgentAction, res: Any) -> bool:
+        """A retrieval-plan step on a class the world says is not in the scene, other than the object
+        sought (a learned graph's misdetected cover or blocker, find_hidden-013's banana): drop that
+        lift (goto X, pickup X, then its goto/place to idle space) and go on with the rest of the plan."""
+        goal = a.meta.get("plan_for")
+        sym = instance_symbol(a.target)
+        if a.origin != "plan" or goal in (None, sym) or res.status != "TargetInaccessible":
+            return False
+        if "in this scene" not in res.message:
+            return False
+        rest = list(self.queue)
+        k = 0
+        if a.action == "goto" and rest and rest[0].origin == "plan" and instance_symbol(rest[0].target) == sym:
+            k = 1  # its pickup
+        if (
+            len(rest) >= k + 2
+            and all(r.origin == "plan" for r in rest[k : k + 2])
+            and (rest[k].action, rest[k + 1].action) == ("goto", "place")
+            and rest[k].target == rest[k + 1].target
+        ):
+            k += 2  # where it would have been set down
+        for _ in range(k):
+            self.queue.pop()
+        self.notes.append(f"plan step {a.action} {a.target} skipped: {res.message}")
+        return True
 
     @staticmethod
     def _closed_box(a: AgentAction, res: Any) -> str | None:
@@ -835,7 +852,14 @@ class BeastAgent:
         where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
         turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
         steps = [
-            AgentAction(act, tgt, a.instruction, a.colour if instance_symbol(tgt) == symbol else None, origin="plan")
+            AgentAction(
+                act,
+                tgt,
+                a.instruction,
+                a.colour if instance_symbol(tgt) == symbol else None,
+                origin="plan",
+                meta={"plan_for": symbol},
+            )
             for act, tgt in plan
         ]
         if a.action == "goto":

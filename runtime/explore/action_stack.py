@@ -15,6 +15,7 @@ and counts interactions (open, close, pickup, place; ``goto`` is navigation).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -88,6 +89,9 @@ class ActionModule:
         self.moved: dict[str, Moved] = {}
         self.opened: set[str] = set()
         self.log: list[tuple[str, str, str]] = []  # (action, target, status) of every executed action
+        # graph node -> what the world is asked to act on (the explorer points a learned node at the
+        # object where it saw it; the oracle's node ids are the world's instance ids already)
+        self.resolve: Callable[[str], str] = lambda node: node
 
     def _run(self, steps: list[tuple[str, str]]) -> PrimitiveResult:
         n = 0
@@ -96,13 +100,13 @@ class ActionModule:
             if action == "goto" and self._reachable(target):
                 skipped = target  # within reach by distance: try from here first
                 continue
-            res = self.world.execute([(action, target)])[-1]
+            res = self.world.execute([(action, self.resolve(target))])[-1]
             self.log.append((action, target, res.status))
             if res.status == "TargetOutOfRange" and skipped is not None:
                 # near enough by distance, not for the arm from this side: drive up and retry once
-                go = self.world.execute([("goto", skipped)])[-1]
+                go = self.world.execute([("goto", self.resolve(skipped))])[-1]
                 self.log.append(("goto", skipped, go.status))
-                res = self.world.execute([(action, target)])[-1] if go.success else go
+                res = self.world.execute([(action, self.resolve(target))])[-1] if go.success else go
                 self.log.append((action, target, res.status))
             skipped = None if action != "goto" else skipped
             if action != "goto":
@@ -114,7 +118,7 @@ class ActionModule:
     def _reachable(self, target: str) -> bool:
         w = wr.unwrap(self.world)
         try:
-            return w.in_reach(target)
+            return w.in_reach(self.resolve(target))
         except (KeyError, ValueError):
             return False
 
@@ -135,7 +139,10 @@ class ActionModule:
     def pick_to_idle(self, obj: str, support: str | None, leave_support: bool = False) -> PrimitiveResult:
         """Lift ``obj`` and set it down in idle space (its own surface when it has room, unless it must leave it)."""
         w = wr.unwrap(self.world)
-        origin = wr.object_pose(w, obj)
+        try:
+            origin = wr.object_pose(w, self.resolve(obj))
+        except KeyError:
+            return PrimitiveResult(False, "TargetInaccessible", f"there is no {obj} where it was seen", 0)
         r = self._run([("goto", obj), ("pickup", obj)])
         if not r.ok:
             return r
@@ -151,7 +158,7 @@ class ActionModule:
             total += r2.interactions
             if r2.ok:
                 self.moved[obj].idle = receptacle
-                self.moved[obj].now = wr.object_pose(w, obj)[0]
+                self.moved[obj].now = wr.object_pose(w, self.resolve(obj))[0]
                 return PrimitiveResult(True, r2.status, f"{obj} to idle space on the {receptacle}", total)
         wr.place_at(w, origin[0], origin[1])  # nowhere to set it down: back where it was, not kept in hand
         del self.moved[obj]

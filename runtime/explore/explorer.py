@@ -98,6 +98,8 @@ class Explorer:
         )
         self.stack = ActionStack()
         self.actions = ActionModule(world, self.cfg)
+        self.actions.resolve = self._world_target
+        self._targets: dict[str, str] = {}  # learned node -> the world instance it was resolved to
         self.report = ExplorationReport()
         self.progress = progress or (lambda _msg: None)
         self.frames: list[tuple[str, np.ndarray]] | None = [] if record_frames else None
@@ -110,6 +112,30 @@ class Explorer:
         if label in PART_LABELS:
             return "part"
         return "fixture" if label in self.onto.kinds["fixture"] else "movable"
+
+    def _world_target(self, node: str) -> str:
+        """What the world is asked to act on for a graph node.
+
+        Fixture names are the floor plan's, and an oracle node is the world's instance id (its
+        track hint). A learned node names itself (its ``plate_3`` need not exist in the world), so
+        the robot points at where it saw it and the world resolves the movable object there, the
+        one nearest the node's centroid within ``actions.resolve_radius_m``: the Arena's way of
+        resolving a mask to the instance under it, with a 3-D point for the mask. Resolved once per
+        node, so the object a node was lifted as is the one put back.
+        """
+        if node in self._targets:
+            return self._targets[node]
+        n = self.memory.nodes.get(node)
+        if n is None or n.hint is not None or n.kind != "movable" or not len(n.keys()):
+            return node
+        w = wr.unwrap(self.world)
+        c = self.memory.centroid(node)
+        near = {o: float(np.linalg.norm(st.object_pos(w, o) - c)) for o in w.active if o != w.held}
+        best = min(near, key=near.get, default=None)
+        if best is None or near[best] > float(self.cfg["actions"].get("resolve_radius_m", 0.15)):
+            return node
+        self._targets[node] = best
+        return best
 
     # -- perception -> memory -> graph ---------------------------------------------------------------
     def perceive(self, views: list[View]) -> list[str]:
@@ -160,6 +186,12 @@ class Explorer:
     def _inspect_view(self, fixture: str) -> View:
         """Look into an opened fixture: in front of the face for a door, from above for a drawer."""
         c = self.cfg["camera"]
+        if c.get("inspect_from_map", False) and not self.tracks_instances:
+            # learned vision: a fixture frame estimated from its own noisy masks can aim the camera at
+            # the fixture beside it; the floor plan knows where the fixture's inside is
+            view = self.perception.inside_view(fixture, f"inspect_{fixture}")
+            if view is not None:
+                return view
         handle = handle_of(fixture, self.graph)
         if handle is None or fixture not in self.memory.nodes:
             return self.perception.scan_view(f"inspect_{fixture}")

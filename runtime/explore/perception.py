@@ -226,6 +226,26 @@ class Perception:
         target = base + ahead * c[f"{kind}_look_ahead"] + np.array([0, 0, c[f"{kind}_look_height"]])
         return self.render_at(eye, target, name)
 
+    def inside_view(self, fixture: str, name: str) -> View | None:
+        """A view into an opened container aimed by the floor plan (the fixture's ``inside`` region),
+        from its front (``World.approach_pose``): in front of a door, above a drawer. None for a
+        fixture without an inside (the fuse box)."""
+        w = self.world
+        fx = w.env.fixtures.get(fixture)
+        if fx is None or "inside" not in fx.site_names:
+            return None
+        inside = w.d.site(fx.name_of("inside")).xpos.copy()
+        x, y, _ = w.approach_pose(fixture)  # where the floor plan puts its front, whatever side the base is on
+        out = np.array([x - inside[0], y - inside[1]])
+        out /= max(float(np.linalg.norm(out)), 1e-6)
+        c = self.cfg["camera"]
+        drawer = fixture == "drawer"
+        eye = inside + np.array([out[0], out[1], 0.0]) * float(
+            c["drawer_inspect_out" if drawer else "inspect_distance"]
+        )
+        eye[2] += float(c["drawer_inspect_above" if drawer else "inspect_above"])
+        return self.render_at(self.clamp_to_reach(eye), inside, name)
+
     def clamp_to_reach(self, eye: np.ndarray) -> np.ndarray:
         x, y, _ = self.world.base_pose()
         off = np.asarray(eye[:2]) - (x, y)
