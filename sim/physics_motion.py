@@ -540,7 +540,11 @@ class PhysicsMotion(Motion):
         xy = bp0[:2] + (roll or 0.0) * bR0[:2, 0]
         yaw = world.base_pose()[2]
         bc = self.pc(world)["base"]
-        for k in range(n + ac["joint_settle_steps"]):
+        settle, settle_max = int(ac["joint_settle_steps"]), int(ac.get("joint_settle_max", ac["joint_settle_steps"]))
+        tol = float(ac.get("joint_settle_tol", 0.0))
+        for k in range(n + max(settle, settle_max)):
+            if k >= n + settle and float(np.max(np.abs(world.d.qpos[world._arm_qadr] - q))) <= tol:
+                break  # settled on the posture (the PD lags the moving reference by kd/kp)
             t = min(1.0, (k + 1) / n)
             x, y, yw = world.base_pose()
             e = _rz(-yw)[:2, :2] @ (xy - np.array([x, y]))
@@ -834,11 +838,12 @@ class PhysicsMotion(Motion):
         label: str,
         pre: np.ndarray,
         axis: np.ndarray | None = None,
+        joint: bool = False,
     ) -> bool:
         """Open, go to ``pre`` then ``point``, close; True when both pads touch ``bodies`` and the hand is stopped.
 
-        With ``axis`` (a sideways approach: handles) both legs are joint-space paths to IK postures,
-        else (top-down) the OSC moves the grip with orientation ``R``.
+        With ``axis`` (a sideways approach: handles) both legs are joint-space paths to IK postures;
+        top-down, they are too with ``joint``, else the OSC moves the grip with orientation ``R``.
         """
         gc = self.pc(world)["grasp"]
         self._grip = -1.0
@@ -847,6 +852,12 @@ class PhysicsMotion(Motion):
             self._joint_reach(world, pre, axis, f"before {label}", fingers=u)
             speed = self.pc(world)["arm"]["joint_approach_speed"]
             self._joint_reach(world, point, axis, label, roll=False, speed=speed, fingers=u)
+        elif joint:
+            # both legs as joint-space paths to IK postures with the fingers as R has them: the OSC sags
+            # and swerves with the arm stretched far out (12 cm off above a counter's back corner)
+            speed = self.pc(world)["arm"]["joint_approach_speed"]
+            self._joint_reach(world, pre, DOWN, f"above the {label}", fingers=R[:, 0])
+            self._joint_reach(world, point, DOWN, label, roll=False, speed=speed, fingers=R[:, 0])
         else:
             self.move_grip(world, pre, R, torso=self._torso_goal, roll=self._roll_goal)
             self.move_grip(world, point, R, speed=gc["approach_speed"], torso=self._torso_goal)
@@ -873,10 +884,11 @@ class PhysicsMotion(Motion):
             self._joint_reach(world, pre, DOWN, f"above the {obj}", fingers=R[:, 0])
             _, R = self._grip_pose(world)
             R = self._align(world, R[:, 0])  # pointing straight down, fingers as the posture has them
-        ok = self._take(world, {body}, point, R, obj, pre)
+        # rings keep the OSC's straight descent onto their wall (a joint path's curve meets the rim)
+        joint = bool(gc.get("joint_descent", False)) and instance_symbol(obj) not in RINGS
+        ok = self._take(world, {body}, point, R, obj, pre, joint=joint)
         if ok:  # probe lift: the fingers alone must carry it
-            g, _ = self._grip_pose(world)
-            self.move_grip(world, g + np.array([0.0, 0.0, gc["probe_lift"]]), R, speed=gc["approach_speed"])
+            self._lift(world, gc["probe_lift"], R, obj, joint)
             rise = float(st.object_pos(world, obj)[2]) - z0
             a, b = self._pad_contacts(world, {body})
             ok = a and b and rise > 0.6 * gc["probe_lift"]
@@ -890,13 +902,27 @@ class PhysicsMotion(Motion):
         world.held = obj
         bp, bR = self._base_frame(world)
         world._physics_hold_R = bR.T @ R
-        g, _ = self._grip_pose(world)
-        self.move_grip(world, g + np.array([0.0, 0.0, gc["lift"]]), R)
+        self._lift(world, gc["lift"], R, obj, joint)
         self.go_carry(world, home)
         if st.is_holding(world) is None:
             self._unweld(world)
             world.held = None
             raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way up")
+
+    def _lift(self, world: World, dz: float, R: np.ndarray, obj: str, joint: bool) -> None:
+        """Raise the grip ``dz`` straight up: along a joint-space path with ``joint`` (as the descent
+        came), else with the OSC."""
+        gc = self.pc(world)["grasp"]
+        g, _ = self._grip_pose(world)
+        up = g + np.array([0.0, 0.0, dz])
+        if joint:
+            speed = self.pc(world)["arm"]["joint_approach_speed"]
+            try:
+                self._joint_reach(world, up, DOWN, f"{obj} lifted", roll=False, speed=speed, fingers=R[:, 0])
+                return
+            except Failure:
+                pass  # no IK posture up there from here: the OSC lifts it
+        self.move_grip(world, up, R, speed=gc["approach_speed"])
 
     # -- placing -----------------------------------------------------------------------------
     def _offset(self, world: World, obj: str) -> np.ndarray:

@@ -168,3 +168,19 @@ def st_pos(world, obj):
     from sim import state as st
 
     return st.object_pos(world, obj)
+
+
+def test_a_grasp_at_full_stretch_descends_and_lifts_along_joint_paths(world):
+    """Seed 3's apple sits in the counter's back corner, 0.88 m from where the base stands: the
+    OSC sagged 5-12 cm off there and the grasp slipped; joint-space paths to IK postures for the
+    descent and the probe lift hold it."""
+    from sim import state as st
+
+    world.reset(3)
+    assert st.location_of(world, "apple") == ("on", "counter")
+    do(world, ("goto", "apple"))
+    x, y, _ = world.base_pose()
+    p = st_pos(world, "apple")
+    assert math.hypot(p[0] - x, p[1] - y) > 0.8  # at full stretch
+    do(world, ("pickup", "apple"))
+    assert world.held == "apple" and st_pos(world, "apple")[2] > p[2] + 0.05

@@ -66,6 +66,8 @@ physics:
     joint_speed: 1.2      # rad/s along a joint-space path to an IK posture (sideways approaches)
     joint_approach_speed: 0.4  # rad/s for the last leg onto a handle
     joint_settle_steps: 8 # control steps holding the posture at the end of that path
+    joint_settle_max: 40  # ... and at most this many, until every arm joint is within joint_settle_tol
+    joint_settle_tol: 0.005  # rad
     joint_kp: 150.0       # N m/rad of the joint tracking (plus gravity compensation)
     joint_kd: 20.0
   grasp:
@@ -76,7 +78,8 @@ physics:
     max_width: 0.072      # m: widest side the open fingers (0.08) go around
     min_opening: 0.004    # m: fingers closer than this have missed (nothing between them)
     close_steps: 12       # control steps closing / opening the gripper
-    joint_pre: true       # reach the pre-grasp pose along a joint-space path (then the OSC descends)
+    joint_pre: true       # reach the pre-grasp pose along a joint-space path
+    joint_descent: true   # ... and descend onto the grasp point and lift along one too (not rings: the OSC descends)
     probe_lift: 0.03      # m lifted on friction alone before the weld assist engages
     lift: 0.1             # m lifted after the assist engaged
   place:
