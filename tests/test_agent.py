@@ -224,6 +224,23 @@ def test_a_wrong_pickup_is_put_back_and_the_right_object_taken(world):
     assert world.held == "plate"
 
 
+def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):
+    """Standing at the fuse box (a viewpoint near it), a wrong object taken from the counter beside
+    it cannot go back on the fuse box: the nearest open surface of the floor plan takes it."""
+    _scene(world)
+    agent = _agent(world, {}, explore=False)
+    agent.start()
+    world.set_base_pose(*world.approach_pose("fuse_box"))
+    agent.obs = world.observe()
+    assert agent._area(tuple(agent.obs.robot_pose)) == "fuse_box"
+    where = agent._put_back_surface()
+    assert where not in ("fuse_box", "trash_can") and agent.onto.is_afforded("place", where)
+    assert where not in agent.onto.group("openable")
+    world.set_base_pose(*world.approach_pose("counter"))
+    agent.obs = world.observe()
+    assert agent._put_back_surface() == "counter"
+
+
 def test_belief_refuses_a_second_pickup_and_explains_errors(world):
     _scene(world, powered=False, objects=[{"id": "apple", "on": "counter"}, {"id": "bread", "on": "counter"}])
     table = {

@@ -490,7 +490,10 @@ class BeastAgent:
         put_back = a.action == "pickup" and res.success
         if put_back:  # holding the wrong thing: put it back where it was taken
             turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
-            here = self._area(tuple(self.obs.robot_pose))
+            here = self._put_back_surface()
+            if here != self._area(tuple(self.obs.robot_pose)):  # it stands at a fuse box or lamp: the nearest surface
+                went = self._timed_execute(turn, lambda: self.world.execute([("goto", here)])[-1])
+                self._log(turn, AgentAction("goto", here), "map", went)
             back = self._timed_execute(turn, lambda: self.world.execute([("place", here)])[-1])
             self._log(turn, AgentAction("place", here), "map", back)
             if not back.success:
@@ -510,6 +513,23 @@ class BeastAgent:
         a.retries += 1
         self.queue.push_front(a)
         return True
+
+    def _put_back_surface(self) -> str:
+        """Where a wrong pickup goes back: the fixture the robot stands at when things can be put on
+        it, else the nearest open surface on the floor plan (place-able and not a closable box)."""
+        here = self._area(tuple(self.obs.robot_pose))
+        closable = set(self.onto.group("openable"))
+
+        def fits(f: str | None, open_ok: bool) -> bool:
+            shut = f in closable and not (open_ok and self.belief.open.get(f, False))
+            return f is not None and f != "trash_can" and self.onto.is_afforded("place", f) and not shut
+
+        if fits(here, open_ok=True):  # an open fridge it took the wrong milk from takes it back
+            return here
+        x, y, _ = self.obs.robot_pose
+        plan = self.world.fixture_map()
+        ok = [f for f in plan if fits(f, open_ok=False)]
+        return min(ok, key=lambda f: math.hypot(plan[f][0] - x, plan[f][1] - y)) if ok else (here or "table")
 
     def _resolve_none(self, a: AgentAction, turn: Turn) -> str | None:
         held = self.belief.held
