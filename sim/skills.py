@@ -317,7 +317,7 @@ class Skill(ABC):
         if symbol not in onto.object_index:
             raise Failure("InvalidCommand", f"unknown object {target!r}")
         if not onto.is_afforded(self.action, symbol):
-            raise Failure("InvalidCommand", f"{self.action} is not afforded by {symbol}")
+            raise Failure("InvalidCommand", f"{self.action} is not afforded by {symbol}", resolved=target)
         if symbol in onto.kinds["direction"] or symbol in ("none", "previous"):
             return self.resolve_special(world, symbol)
         if target != symbol:  # an exact instance id: cup_2, button_red

@@ -182,7 +182,8 @@ def test_every_status_has_its_cause(world):
 
     expect("toggle", "lamp", "TargetOutOfRange")  # from the room centre
     expect("place", "table", "ObjectNotPickedUp")  # nothing held
-    expect("pickup", "fridge", "InvalidCommand")  # not afforded
+    expect("pickup", "fridge", "InvalidCommand")  # not afforded ...
+    assert world.execute([("pickup", "fridge")])[0].resolved == "fridge"  # ... and the metadata names it
     expect("fly", "none", "UnsupportedAction")  # no such action
     expect("goto", "previous", "UnsupportedNavigation")  # nowhere to go back to
     expect("goto", "lamp", "ActionSuccessful")

@@ -701,6 +701,8 @@ class BeastAgent:
                 if det is None:
                     continue
                 iid = resolve_by_iou(det.mask, view.gt_instance, view.gt_ids)
+                if iid is not None and iid.endswith("_start"):  # a start button is its device's, as for head masks
+                    iid = iid.removesuffix("_start")
                 if iid in self._avoid_ids.get(symbol, ()):
                     continue  # the world named this one when it was asked for the symbol before
                 if iid is not None and iid in known:
