@@ -324,6 +324,33 @@ def test_a_plan_step_on_a_cover_that_is_not_there_is_skipped(world):
     assert any(f"{absent} skipped" in n for n in agent.notes)
 
 
+def test_an_object_the_explorer_left_in_the_hand_is_set_down_first(world):
+    _scene(world, objects=[{"id": "mug", "on": "cabinet"}, {"id": "bowl", "on": "table"}])
+    agent = _agent(world, {"find the mug": [("pickup", "mug")]})
+    make = agent.explorer_factory
+
+    def leaves_the_bowl_in_hand(w):
+        ex = make(w)
+        real = ex.explore
+
+        def explore():
+            out = real()
+            w.execute([("goto", "bowl"), ("pickup", "bowl")])
+            return out
+
+        ex.explore = explore
+        return ex
+
+    agent.explorer_factory = leaves_the_bowl_in_hand
+    agent.start()
+    agent.handle("find the mug")
+    t = agent.handle("yes")
+    assert world.held == "mug" and agent.belief.held == "mug", [str(s) for s in t.steps]
+    assert any(s.action == "place" and s.resolved for s in t.steps)
+    assert any("left the bowl" in n for n in agent.notes)
+    assert ("holding", "bowl") not in set(world.predicates())
+
+
 def test_go_back_returns_to_where_the_object_was(world):
     _scene(world)
     agent = _agent(world, {"go to the fridge": [("goto", "fridge")], "go to the sink": [("goto", "sink")]})

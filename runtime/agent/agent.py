@@ -856,6 +856,14 @@ class BeastAgent:
         turn.timing["execute_ms"] += (time.perf_counter() - t0) * 1000
         self.belief.open.clear()  # the explorer restored what it opened; the agent re-learns the rest
         self.obs = self.world.observe()
+        held = self.world.held
+        if held is not None and self.belief.held is None:
+            # the explorer restores what it lifts; should it ever come back holding something, that
+            # is not what the user asked for: set it down before following the plan
+            where = self._put_back_surface()
+            res = self._timed_execute(turn, lambda: self.world.execute([("goto", where), ("place", where)])[-1])
+            self._log(turn, AgentAction("place", where, origin="recovery"), "map", res)
+            self.notes.append(f"the explorer left the {held} in the hand: set down on the {where} ({res.status})")
         return self._plan_from_graph(a, symbol, turn)
 
     def _plan_from_graph(self, a: AgentAction, symbol: str, turn: Turn) -> bool:
