@@ -866,36 +866,29 @@ class PhysicsMotion(Motion):
         return a and b and self._finger_opening(world) > gc["min_opening"]
 
     def grasp(self, world: World, obj: str) -> None:
+        """Top-down grasp with a probe lift on friction alone, ``grasp.attempts`` tries (each re-aimed
+        at where the object is now), then the weld assist and the lift to the carry pose."""
         self._unweld(world)
         gc = self.pc(world)["grasp"]
         home = np.array(world.base_pose()[:2])
-        point, u = self._grasp_target(world, obj)
-        R = self._align(world, u)
-        pre = point + np.array([0.0, 0.0, gc["pre_height"]])
-        roll, torso, q_arm, _ = self._plan(world, point, DOWN, obj)
-        self._plan(world, pre, DOWN, f"above the {obj}")
-        self._posture(world, q_arm)
-        self._torso_goal, self._roll_goal = torso, roll
         body = world.env.movable_body_ids[obj]
-        z0 = float(st.object_pos(world, obj)[2])
-        if gc.get("joint_pre", False):
-            # over the object along a joint-space path to the IK posture (the OSC from the tucked carry
-            # pose stalls short of far or low spots), then the OSC's straight descent from there
-            self._joint_reach(world, pre, DOWN, f"above the {obj}", fingers=R[:, 0])
-            _, R = self._grip_pose(world)
-            R = self._align(world, R[:, 0])  # pointing straight down, fingers as the posture has them
-        # rings keep the OSC's straight descent onto their wall (a joint path's curve meets the rim)
-        joint = bool(gc.get("joint_descent", False)) and instance_symbol(obj) not in RINGS
-        ok = self._take(world, {body}, point, R, obj, pre, joint=joint)
-        if ok:  # probe lift: the fingers alone must carry it
-            self._lift(world, gc["probe_lift"], R, obj, joint)
-            rise = float(st.object_pos(world, obj)[2]) - z0
-            a, b = self._pad_contacts(world, {body})
-            ok = a and b and rise > 0.6 * gc["probe_lift"]
-        if not ok:
+        attempts = max(1, int(gc.get("attempts", 1)))
+        for k in range(attempts):
+            try:
+                R, joint = self._grasp_once(world, obj, body)
+            except Failure:
+                if not k:
+                    raise
+                # the retry cannot be planned from here (the slip moved it, or the arm is where the
+                # first try left it): back to the carry pose and report the slip
+                self.go_carry(world, home)
+                raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} slipped (no two-finger hold)") from None
+            if joint is not None:
+                break
             self._gripper(world, close=False)
             g, _ = self._grip_pose(world)
             self.move_grip(world, g + np.array([0.0, 0.0, gc["pre_height"]]), R)
+        else:
             self.go_carry(world, home)
             raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} slipped (no two-finger hold)")
         self._weld(world, body)  # weld assist: only after the two-finger hold lifted it
@@ -908,6 +901,34 @@ class PhysicsMotion(Motion):
             self._unweld(world)
             world.held = None
             raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way up")
+
+    def _grasp_once(self, world: World, obj: str, body: int) -> tuple[np.ndarray, bool | None]:
+        """One try: over the object, down, close, probe lift. (grip R, whether joint paths were used),
+        the second None when the fingers did not carry it."""
+        gc = self.pc(world)["grasp"]
+        point, u = self._grasp_target(world, obj)
+        R = self._align(world, u)
+        pre = point + np.array([0.0, 0.0, gc["pre_height"]])
+        roll, torso, q_arm, _ = self._plan(world, point, DOWN, obj)
+        self._plan(world, pre, DOWN, f"above the {obj}")
+        self._posture(world, q_arm)
+        self._torso_goal, self._roll_goal = torso, roll
+        z0 = float(st.object_pos(world, obj)[2])
+        if gc.get("joint_pre", False):
+            # over the object along a joint-space path to the IK posture (the OSC from the tucked carry
+            # pose stalls short of far or low spots)
+            self._joint_reach(world, pre, DOWN, f"above the {obj}", fingers=R[:, 0])
+            _, R = self._grip_pose(world)
+            R = self._align(world, R[:, 0])  # pointing straight down, fingers as the posture has them
+        # rings keep the OSC's straight descent onto their wall (a joint path's curve meets the rim)
+        joint = bool(gc.get("joint_descent", False)) and instance_symbol(obj) not in RINGS
+        ok = self._take(world, {body}, point, R, obj, pre, joint=joint)
+        if ok:  # probe lift: the fingers alone must carry it
+            self._lift(world, gc["probe_lift"], R, obj, joint)
+            rise = float(st.object_pos(world, obj)[2]) - z0
+            a, b = self._pad_contacts(world, {body})
+            ok = a and b and rise > 0.6 * gc["probe_lift"]
+        return R, (joint if ok else None)
 
     def _lift(self, world: World, dz: float, R: np.ndarray, obj: str, joint: bool) -> None:
         """Raise the grip ``dz`` straight up: along a joint-space path with ``joint`` (as the descent
@@ -1098,7 +1119,13 @@ class PhysicsMotion(Motion):
         pre = point + normal * ac["pre_distance"]
         self._plan(world, point, -normal, site)
         self._plan(world, pre, -normal, f"before {site}")
-        if not self._take(world, {body}, point, R0, site, pre, axis=-normal):
+        for _ in range(max(1, int(ac.get("attempts", 1)))):
+            if self._take(world, {body}, point, R0, site, pre, axis=-normal):
+                break
+            self._grip = -1.0  # open and back off to the pre-grasp pose, then the same approach again
+            g, _ = self._grip_pose(world)
+            self.move_grip(world, g + normal * ac["pre_distance"], R0)
+        else:
             self._let_go(world, R0, normal, np.array(home[:2]))
             raise Failure("TargetOutOfRange", f"the gripper could not take {site} (no two-finger hold)")
         self._weld(world, body, torque=False)  # assist: only after the two-finger hold

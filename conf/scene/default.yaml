@@ -81,6 +81,7 @@ physics:
     joint_pre: true       # reach the pre-grasp pose along a joint-space path
     joint_descent: true   # ... and descend onto the grasp point and lift along one too (not rings: the OSC descends)
     probe_lift: 0.03      # m lifted on friction alone before the weld assist engages
+    attempts: 2           # grasp tries (each re-aimed at where the object is now) before ObjectNotPickedUp
     lift: 0.1             # m lifted after the assist engaged
   place:
     lift: 0.02            # m above the resting pose where the descent ends at the latest
@@ -94,6 +95,7 @@ physics:
     waypoints: 8          # handle poses along the arc or line
     depth: 0.008          # m the grip point sits behind the handle site
     pre_distance: 0.1     # m in front of the handle before the grasp
+    attempts: 2           # handle grasp tries before TargetOutOfRange
     max_steps: 30         # control steps per waypoint
     tolerance: 0.02       # m: a waypoint is reached within this
     drawer_tilt_deg: 35   # the hand comes down onto a drawer's low pull bar at this angle
