@@ -1113,13 +1113,15 @@ class PhysicsMotion(Motion):
                 self._go(world, wp)
             self._drive(world, orbit)
         body = int(m.jnt_bodyid[jid])
-        p0, Rb0 = self._site_path(world, joint, np.array([start]), site)[0]
-        R0, normal = self._handle_grip(world, joint, Rb0)
-        point = p0 - normal * ac["depth"]
-        pre = point + normal * ac["pre_distance"]
-        self._plan(world, point, -normal, site)
-        self._plan(world, pre, -normal, f"before {site}")
         for _ in range(max(1, int(ac.get("attempts", 1)))):
+            # the handle where the part is now: driving round an open door can nudge it (2 cm off
+            # when aimed at the angle it had before the drive: every cabinet close missed)
+            p0, Rb0 = self._site_path(world, joint, np.array([float(d.qpos[adr])]), site)[0]
+            R0, normal = self._handle_grip(world, joint, Rb0)
+            point = p0 - normal * ac["depth"]
+            pre = point + normal * ac["pre_distance"]
+            self._plan(world, point, -normal, site)
+            self._plan(world, pre, -normal, f"before {site}")
             if self._take(world, {body}, point, R0, site, pre, axis=-normal):
                 break
             self._grip = -1.0  # open and back off to the pre-grasp pose, then the same approach again

@@ -184,3 +184,14 @@ def test_a_grasp_at_full_stretch_descends_and_lifts_along_joint_paths(world):
     assert math.hypot(p[0] - x, p[1] - y) > 0.8  # at full stretch
     do(world, ("pickup", "apple"))
     assert world.held == "apple" and st_pos(world, "apple")[2] > p[2] + 0.05
+
+
+def test_an_open_door_is_closed_by_its_handle_where_it_is_now(world):
+    """Closing starts where the door's motion took the robot; driving and reaching there nudge the
+    free-swinging door, so the handle is aimed at the angle it has at each try (seed 0's cabinet:
+    aimed at the angle before the drive, the fingers closed 2 cm in front of the bar)."""
+    world.reset(0)
+    do(world, ("goto", "cabinet"), ("open", "cabinet"))
+    assert ("open", "cabinet") in world.predicates()
+    do(world, ("close", "cabinet"))
+    assert ("open", "cabinet") not in world.predicates() and not world.d.eq_active.any()
