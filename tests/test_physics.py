@@ -195,3 +195,29 @@ def test_an_open_door_is_closed_by_its_handle_where_it_is_now(world):
     assert ("open", "cabinet") in world.predicates()
     do(world, ("close", "cabinet"))
     assert ("open", "cabinet") not in world.predicates() and not world.d.eq_active.any()
+
+
+def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
+    """The physical hand holding the bread cannot take the microwave's handle; the agent sets the
+    bread down, opens the door, and takes the bread again."""
+    from runtime.agent.agent import ActionPredictor, BeastAgent, load_agent_config
+
+    class Table(ActionPredictor):
+        def __init__(self):
+            super().__init__(load_agent_config(), bundle="unused")
+
+        def model(self, text):
+            return [("goto", "microwave"), ("open", "microwave")], 1.0
+
+    world.reset(world.spec_path)
+    do(world, ("goto", "counter"), ("pickup", "bread"))
+    agent = BeastAgent.build(world, backend="oracle", use_embeddings=False, explore=False)
+    agent.predictor = Table()
+    agent.cfg = {**agent.cfg, "initial_look_around": False}
+    agent.start()
+    turn = agent.handle("open the microwave")
+    steps = [(s.action, s.target, s.status) for s in turn.steps]
+    assert ("open", "microwave") in world.predicates(), steps
+    assert world.held == "bread" and agent.belief.held == "bread", steps
+    assert any(s.status == "AlreadyHoldingObject" for s in turn.steps)
+    assert any("bread" in s for s in turn.says)

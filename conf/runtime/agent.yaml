@@ -77,6 +77,8 @@ phrases:
   wrong_object: ["Oops, that's the {held}, not the {object}. I'll put it back and look again.",
                  "Hmm, I picked up the {held} instead of the {object}. Putting it back."]
   already_have: ["I'm already holding the {object}.", "I have the {object} already."]
+  free_hand: ["My hand is full, so I'll set the {held} down, {action} the {object} and take the {held} again.",
+              "I'll put the {held} down for a moment to {action} the {object}."]
   not_holding: ["I'm not holding anything. What should I pick up first?", "My hands are empty, so there is nothing to put down. What should I pick up?"]
   already_open: ["The {object} is already open.", "It's open already."]
   already_closed: ["The {object} is already closed.", "It's closed already."]

@@ -771,6 +771,8 @@ class BeastAgent:
             return
         if self._skip_absent_cover(a, res):
             return
+        if self._free_hand(a, res, turn):
+            return
         if res.status == "ReceptacleIsClosed" and res.resolved:
             box = self._closed_box(a, res)
             if box:
@@ -790,6 +792,41 @@ class BeastAgent:
         turn.says.append(self.dialog.error(res.status, sym))
         turn.failed = True
         self._stop(clear=True)
+
+    def _free_hand(self, a: AgentAction, res: Any, turn: Turn) -> bool:
+        """In physics the hand that holds something cannot take a handle or press a switch
+        (``AlreadyHoldingObject``): set the object down on the nearest surface, do the action, and
+        take the object again (the object the recipe carries, e.g. into the microwave)."""
+        held = self.world.held
+        if (
+            res.status != "AlreadyHoldingObject"
+            or a.action not in ("open", "close", "toggle")
+            or held is None
+            or a.retries >= int(self.cfg["max_recoveries"])
+        ):
+            return False
+        a.retries += 1
+        where = self._put_back_surface()
+        turn.says.append(
+            self.dialog.say(
+                "free_hand",
+                held=instance_symbol(held),
+                action=a.action,
+                object=instance_symbol(a.target) if isinstance(a.target, str) else "it",
+            )
+        )
+        steps = [
+            AgentAction("goto", where, a.instruction, origin="recovery"),
+            AgentAction("place", where, a.instruction, origin="recovery"),
+            AgentAction(
+                "goto", PART_FIXTURE.get(instance_symbol(str(a.target)), a.target), a.instruction, origin="recovery"
+            ),
+            a,
+            AgentAction("goto", held, a.instruction, origin="plan"),
+            AgentAction("pickup", held, a.instruction, origin="plan"),
+        ]
+        self.queue.push_front(steps)
+        return True
 
     def _skip_absent_cover(self, a: AgentAction, res: Any) -> bool:
         """A retrieval-plan step on a class the world says is not in the scene, other than the object
