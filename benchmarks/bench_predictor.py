@@ -46,13 +46,19 @@ def train_throughput(bundle, examples, cached: bool, steps: int, batch_size: int
     model.train()
     opt = torch.optim.Adam([p for p in model.parameters() if p.requires_grad], lr=1e-4)
     proc = bundle.processor
-    feats = proc.encoder_cache(ROOT / "artifacts" / "cache" / "encoder").load_or_encode(
-        [e.instruction for e in examples], "bench") if cached else None
+    feats = (
+        proc.encoder_cache(ROOT / "artifacts" / "cache" / "encoder").load_or_encode(
+            [e.instruction for e in examples], "bench"
+        )
+        if cached
+        else None
+    )
     batches = list(proc.batches(examples[: steps * batch_size], batch_size, feats))
     t0 = time.perf_counter()
     for b in batches:
-        loss = model.loss(model(step_actions=b.step_actions, step_objects=b.step_objects, **b.encoder_inputs()),
-                          b.targets)
+        loss = model.loss(
+            model(step_actions=b.step_actions, step_objects=b.step_objects, **b.encoder_inputs()), b.targets
+        )
         opt.zero_grad()
         loss.backward()
         opt.step()

@@ -7,13 +7,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-from hydra import compose, initialize_config_dir
-
 # lerobot pulls in torch/triton; importing that after Mesa's EGL has rendered crashes the
 # process (an LLVM clash), so it is imported before any test renders
 import lerobot.datasets.lerobot_dataset  # noqa: F401
+import pytest
 import torchvision.models.detection  # noqa: F401  (the same holds for torchvision)
+from hydra import compose, initialize_config_dir
 
 import augment.config  # noqa: F401  (registers the structured config)
 from sim.stage import CONF_DIR
