@@ -1039,6 +1039,19 @@ class PhysicsMotion(Motion):
         mujoco.mj_kinematics(m, d)
         return out
 
+    def handle_target(
+        self, world: World, joint: str, site: str
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(grip point, pre-grasp point, grip R, face normal) for the handle at ``site`` where the part
+        is now: driving round an open door, and the first reach, nudge it (aimed at the angle read
+        before the drive, the fingers closed 2 cm in front of the cabinet's bar)."""
+        ac = self.pc(world)["articulation"]
+        adr = world.m.jnt_qposadr[world.m.joint(joint).id]
+        p0, Rb0 = self._site_path(world, joint, np.array([float(world.d.qpos[adr])]), site)[0]
+        R0, normal = self._handle_grip(world, joint, Rb0)
+        point = p0 - normal * ac["depth"]
+        return point, point + normal * ac["pre_distance"], R0, normal
+
     def _handle_grip(self, world: World, joint: str, Rb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Grip orientation for a handle: pointing into the closed face, fingers across the bar."""
         m = world.m
@@ -1114,12 +1127,7 @@ class PhysicsMotion(Motion):
             self._drive(world, orbit)
         body = int(m.jnt_bodyid[jid])
         for _ in range(max(1, int(ac.get("attempts", 1)))):
-            # the handle where the part is now: driving round an open door can nudge it (2 cm off
-            # when aimed at the angle it had before the drive: every cabinet close missed)
-            p0, Rb0 = self._site_path(world, joint, np.array([float(d.qpos[adr])]), site)[0]
-            R0, normal = self._handle_grip(world, joint, Rb0)
-            point = p0 - normal * ac["depth"]
-            pre = point + normal * ac["pre_distance"]
+            point, pre, R0, normal = self.handle_target(world, joint, site)
             self._plan(world, point, -normal, site)
             self._plan(world, pre, -normal, f"before {site}")
             if self._take(world, {body}, point, R0, site, pre, axis=-normal):

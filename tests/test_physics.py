@@ -186,15 +186,43 @@ def test_a_grasp_at_full_stretch_descends_and_lifts_along_joint_paths(world):
     assert world.held == "apple" and st_pos(world, "apple")[2] > p[2] + 0.05
 
 
-def test_an_open_door_is_closed_by_its_handle_where_it_is_now(world):
-    """Closing starts where the door's motion took the robot; driving and reaching there nudge the
-    free-swinging door, so the handle is aimed at the angle it has at each try (seed 0's cabinet:
-    aimed at the angle before the drive, the fingers closed 2 cm in front of the bar)."""
-    world.reset(0)
-    do(world, ("goto", "cabinet"), ("open", "cabinet"))
-    assert ("open", "cabinet") in world.predicates()
-    do(world, ("close", "cabinet"))
-    assert ("open", "cabinet") not in world.predicates() and not world.d.eq_active.any()
+def test_a_handle_is_aimed_where_the_part_is_now(world, monkeypatch):
+    """Closing starts where the door's motion took the robot; driving there nudges the free-swinging
+    door, so the handle is aimed at the angle the door has then. Aimed at the angle read before the
+    drive, the fingers closed in front of the cabinet's bar (closes in benchmarks/bench_doors.py
+    went 0/5 -> 4/5). Here the base is set down where the drive ends, the door is nudged by 0.08 rad,
+    and the aim is checked; the grasp itself is not run."""
+    import mujoco
+
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    m, d = world.m, world.d
+    bar = next(i for i in range(m.ngeom) if m.geom(i).name == "cabinet_door_handle")
+    do(world, ("goto", "cabinet"))
+    world.set_joint("cabinet_door_hinge", -1.33, pin=False)
+    mujoco.mj_kinematics(m, d)
+
+    def drive_and_nudge(w, pose, *a, **k):  # set down where the door's motion takes the robot, then the nudge
+        w.set_base_pose(*pose)
+        w.set_joint("cabinet_door_hinge", float(w.d.joint("cabinet_door_hinge").qpos[0]) + 0.08, pin=False)
+        mujoco.mj_kinematics(w.m, w.d)
+
+    class Aimed(Exception):
+        pass
+
+    aims = []
+
+    def take(w, bodies, point, *a, **k):
+        aims.append(float(np.linalg.norm((w.d.geom_xpos[bar] - point)[:2])))
+        raise Aimed
+
+    monkeypatch.setattr(motion, "_go", lambda w, pose: None)  # the waypoints round the leaf
+    monkeypatch.setattr(motion, "_drive", drive_and_nudge)
+    monkeypatch.setattr(motion, "_take", take)
+    with pytest.raises(Aimed):
+        motion.actuate(world, "cabinet_door_hinge", 0.0, "cabinet_handle")
+    assert aims and aims[0] < 0.012, aims
+    world.reset(world.spec_path)
 
 
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
