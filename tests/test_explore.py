@@ -430,3 +430,22 @@ def test_a_learned_node_is_acted_on_as_the_object_where_it_was_seen(world):
     assert ("pick:cup", "apple", "reveals") in ex.graph.edges, ex.report.failures
     assert [t for a, t, s in ex.actions.log if a == "pickup" and s == "ActionSuccessful"] == ["cup", "cup"]
     assert world.held is None and state_snapshot(rw) == before
+
+
+def test_a_lift_looks_under_the_object_when_the_box_it_is_said_to_be_in_is_shut(world):
+    """A learned graph can put a cup on the counter "inside" the cabinet next to it; the cabinet's
+    joint says it is shut, so the look after the lift goes to the spot, where the apple is."""
+    from runtime.explore.perception import Detection, OracleVision
+
+    class Hintless(OracleVision):
+        def detect(self, view):
+            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
+
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "cup_2", "on": "table"}, {"id": "apple", "under": "cup_2"}]))
+    ex = Explorer(rw, backend=Hintless(8))
+    real = ex.graph.support_of
+    ex.graph.support_of = lambda n: ("inside", "cabinet") if n == "cup" else real(n)
+    ex.explore()
+    assert st.is_open(world, "cabinet") is False
+    assert ("pick:cup", "apple", "reveals") in ex.graph.edges, ex.report.failures

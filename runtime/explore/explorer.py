@@ -330,6 +330,11 @@ class Explorer:
         mv = self.actions.moved[obj]
         self.memory.shift(obj, mv.now - mv.origin[0])
         box = support[1] if support and support[0] == "inside" and support[1] in self.graph.objects else None
+        w = wr.unwrap(self.world)
+        # a closed box (its joint encoder) did not hold it: a learned graph can put the counter's cups
+        # "inside" a neighbouring cabinet, and the look went to the shut cabinet instead of the spot
+        if box is not None and box in w.env.fixtures and st.is_open(w, box) is False:
+            box = None
         if box is not None and self.graph.objects[box].kind == "fixture":  # look in from the front, not through the top
             self.world.execute([("goto", box)])  # navigation only: back in front of the open fixture
             here = self._inspect_view(box)
