@@ -185,6 +185,19 @@ def test_retrieval_plan_takes_the_colour_asked_for(world):
     assert ex.retrieval_plan("cup", instances=True, colour="blue")[-1] == ("pickup", "cup")  # none blue: the first
 
 
+def test_a_cover_known_only_as_under_is_lifted_in_the_plan(world):
+    """A learned graph can lose the lift that revealed an object (the cup's node vanished and came
+    back): the ``under`` relation alone puts the lift of the cover into the retrieval plan."""
+    ex, _, _ = explore(world, spec([{"id": "cup", "on": "table"}, {"id": "lemon", "under": "cup"}]))
+    full = ex.retrieval_plan("lemon")
+    assert ex.graph.out("lemon", "under") == ["cup"] and full[:2] == [("goto", "cup"), ("pickup", "cup")]
+    ex.graph.remove_action("pick:cup")
+    assert ex.graph.out("lemon", "under") == ["cup"] and ex.graph.retrieval_actions("lemon") == []
+    assert ex.retrieval_plan("lemon") == full
+    results = ex.world.execute(full)
+    assert [r.status for r in results] == ["ActionSuccessful"] * len(full), [(r.action, r.message) for r in results]
+
+
 def test_a_lifted_object_is_never_left_in_the_hand(world):
     """A learned graph names supports itself (its plate_2 is not the world's), and idle space can run out:
     either way the object goes back where it was taken from and the gripper ends empty."""

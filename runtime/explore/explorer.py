@@ -429,14 +429,26 @@ class Explorer:
         name = (lambda s: s) if instances else instance_symbol
         idle = list(self.cfg["actions"]["idle_receptacles"])
         steps: list[tuple[str, str]] = []
+        lifted: set[str] = set()
+
+        def lift(obj: str, aid: str | None) -> None:
+            sup = self.graph.support_of(obj)
+            keep = aid is None or not self.graph.out(aid, "precondition")
+            place = sup[1] if sup and sup[1] in idle and keep else None
+            place = place or next(r for r in idle if not sup or r != sup[1])
+            steps.extend([("goto", name(obj)), ("pickup", name(obj)), ("goto", place), ("place", place)])
+            lifted.add(obj)
+
         for aid in self.graph.retrieval_actions(node):
             a = self.graph.actions[aid]
             if a.action == "open":
                 steps += [("goto", name(a.target)), ("open", name(a.target))]
                 continue
-            sup = self.graph.support_of(a.target)
-            place = sup[1] if sup and sup[1] in idle and not self.graph.out(aid, "precondition") else None
-            place = place or next(r for r in idle if not sup or r != sup[1])
-            steps += [("goto", name(a.target)), ("pickup", name(a.target)), ("goto", place), ("place", place)]
+            lift(a.target, aid)
+        # a cover the graph knows only as ``under`` (the lift that revealed it was lost with a learned
+        # node that vanished when the same cup was lifted under another name): lift it too
+        for cover in self.graph.out(node, "under"):
+            if cover not in lifted and self.graph.objects.get(cover) is not None:
+                lift(cover, None)
         steps += [("goto", name(node)), ("pickup", name(node))]
         return steps
