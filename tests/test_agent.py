@@ -324,6 +324,33 @@ def test_a_plan_step_on_a_cover_that_is_not_there_is_skipped(world):
     assert any(f"{absent} skipped" in n for n in agent.notes)
 
 
+def test_a_pickup_refused_under_a_cup_lifts_the_cup_first(world):
+    """A plan that lost the lift of the cover (a learned graph's vanished node): the world refuses the
+    pickup ("lemon is covered by cup"); the agent lifts that cup, sets it down and takes the lemon."""
+    _scene(world, objects=[{"id": "cup", "on": "table"}, {"id": "lemon", "under": "cup"}])
+    agent = _agent(world, {"find the lemon": [("pickup", "lemon")]})
+    make = agent.explorer_factory
+
+    def loses_the_lift(w):
+        ex = make(w)
+        real = ex.retrieval_plan
+        ex.retrieval_plan = lambda *a, **k: real(*a, **k)[-2:]  # goto lemon, pickup lemon
+        return ex
+
+    agent.explorer_factory = loses_the_lift
+    agent.start()
+    agent.handle("find the lemon")
+    t = agent.handle("yes")
+    steps = [str(s) for s in t.steps]
+    assert world.held == "lemon" and agent.belief.held == "lemon", steps
+    refused = [i for i, s in enumerate(t.steps) if s.status == "TargetInaccessible" and s.target == "lemon"]
+    assert len(refused) == 1, steps
+    assert [(s.action, s.target) for s in t.steps[refused[0] + 1 :]][:1] == [("pickup", "cup")], steps
+    assert any("cup" in said and "lemon" in said for said in t.says)
+    assert {p for p in world.predicates() if "cup" in p and p[0] in ("on", "holding")}, "the cup rests somewhere"
+    assert ("holding", "cup") not in set(world.predicates())
+
+
 def test_an_object_the_explorer_left_in_the_hand_is_set_down_first(world):
     _scene(world, objects=[{"id": "mug", "on": "cabinet"}, {"id": "bowl", "on": "table"}])
     agent = _agent(world, {"find the mug": [("pickup", "mug")]})

@@ -79,6 +79,8 @@ phrases:
   already_have: ["I'm already holding the {object}.", "I have the {object} already."]
   free_hand: ["My hand is full, so I'll set the {held} down, {action} the {object} and take the {held} again.",
               "I'll put the {held} down for a moment to {action} the {object}."]
+  lift_cover: ["The {object} is under a {cover}: I'll lift the {cover} off first.",
+               "There's a {cover} over the {object}. Let me move it out of the way."]
   not_holding: ["I'm not holding anything. What should I pick up first?", "My hands are empty, so there is nothing to put down. What should I pick up?"]
   already_open: ["The {object} is already open.", "It's open already."]
   already_closed: ["The {object} is already closed.", "It's closed already."]

@@ -773,6 +773,8 @@ class BeastAgent:
             return
         if self._free_hand(a, res, turn):
             return
+        if self._lift_cover(a, res, turn):
+            return
         if res.status == "ReceptacleIsClosed" and res.resolved:
             box = self._closed_box(a, res)
             if box:
@@ -824,6 +826,33 @@ class BeastAgent:
             a,
             AgentAction("goto", held, a.instruction, origin="plan"),
             AgentAction("pickup", held, a.instruction, origin="plan"),
+        ]
+        self.queue.push_front(steps)
+        return True
+
+    def _lift_cover(self, a: AgentAction, res: Any, turn: Turn) -> bool:
+        """A pickup refused because a cup covers the object ("lemon is covered by cup_2"): lift the cup
+        the world names, set it down beside, and take the object (a learned graph can lose the lift
+        that revealed it, and a mask-grounded plan can lift another cup)."""
+        m = re.search(r"is covered by (\w+)", res.message)
+        if (
+            a.action != "pickup"
+            or res.status != "TargetInaccessible"
+            or m is None
+            or self.world.held is not None
+            or a.retries >= int(self.cfg["max_recoveries"])
+        ):
+            return False
+        a.retries += 1
+        cover, where = m.group(1), self._put_back_surface()
+        obj = instance_symbol(res.resolved) if res.resolved else instance_symbol(str(a.target))
+        turn.says.append(self.dialog.say("lift_cover", object=obj, cover=instance_symbol(cover)))
+        steps = [
+            AgentAction("pickup", cover, a.instruction, origin="plan"),  # the world's name: grounded as that instance
+            AgentAction("goto", where, a.instruction, origin="recovery"),
+            AgentAction("place", where, a.instruction, origin="recovery"),
+            AgentAction("goto", a.target, a.instruction, a.colour, origin=a.origin, meta=dict(a.meta)),
+            a,
         ]
         self.queue.push_front(steps)
         return True
