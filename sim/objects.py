@@ -56,6 +56,12 @@ def instance_symbol(instance: str) -> str:
     return instance
 
 
+def device_of(instance: str) -> str:
+    """What a mask of ``instance`` acts on: a device's start button is the device (microwave_start ->
+    microwave), as the Arena resolves it; anything else is itself."""
+    return instance.removesuffix("_start")
+
+
 def instance_names(pool: dict[str, int]) -> list[str]:
     """Instance ids of a pool ``{symbol: count}``: ``cup``, ``cup_2``, ..."""
     out = []

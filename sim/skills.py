@@ -39,7 +39,7 @@ import numpy as np
 
 from sim import state as st
 from sim.arm import Reach
-from sim.objects import instance_symbol
+from sim.objects import device_of, instance_symbol
 
 if TYPE_CHECKING:  # pragma: no cover
     from sim.world import World
@@ -306,9 +306,8 @@ class Skill(ABC):
             inst = world.resolve_mask(target)
             if inst is None:
                 raise Failure("TargetInaccessible", "the mask covers no object the robot can see")
+            inst = device_of(inst)
             symbol = instance_symbol(inst)
-            if symbol.endswith("_start"):
-                symbol, inst = symbol.removesuffix("_start"), inst.removesuffix("_start")
             if not onto.is_afforded(self.action, symbol):  # the metadata still says what the mask was
                 raise Failure("InvalidCommand", f"{self.action} is not afforded by {symbol}", resolved=inst)
             return inst

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -633,6 +633,12 @@ class World:
             x, y, _ = self.d.body(fx.root_body).xpos
             out[name] = (float(x), float(y), max(fx.size[0], fx.size[1]) / 2)
         return out
+
+    def nearest_fixture(self, x: float, y: float, among: Iterable[str] | None = None) -> str | None:
+        """The fixture (of ``among``, default all) whose floor-plan centre is nearest to (x, y)."""
+        plan = self.fixture_map()
+        names = [f for f in (plan if among is None else among) if f in plan]
+        return min(names, key=lambda f: math.hypot(plan[f][0] - x, plan[f][1] - y), default=None)
 
     def viewpoints(self) -> dict[str, tuple[float, float, float]]:
         """Static viewpoints per area for a find behaviour: one in front of every fixture."""

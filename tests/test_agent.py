@@ -298,23 +298,28 @@ def test_find_asks_first_then_reaches_a_hidden_object_by_the_scene_graph(world):
     assert any(s.grounded == "instance" for s in t.steps)  # the graph's plan named the instance
 
 
+def _edit_plans(agent, edit):
+    """The agent's explorers return ``edit(plan)`` for every retrieval plan (a learned graph's mistakes)."""
+    make = agent.explorer_factory
+
+    def factory(w):
+        ex = make(w)
+        real = ex.retrieval_plan
+        ex.retrieval_plan = lambda *a, **k: edit(real(*a, **k))
+        return ex
+
+    agent.explorer_factory = factory
+
+
 def test_a_plan_step_on_a_cover_that_is_not_there_is_skipped(world):
     """A learned graph can plan to lift a cover it misdetected; the world says there is no such object,
     and the agent drops that lift and goes on with the rest of the plan."""
     _scene(world, objects=[{"id": "mug", "on": "cabinet"}])
     absent = next(m for m in ("banana", "lemon", "bread", "tape", "spoon") if not world.instances_of(m))
     agent = _agent(world, {"find the mug": [("pickup", "mug")]})
-    make = agent.explorer_factory
-
-    def with_a_phantom_cover(w):
-        ex = make(w)
-        real = ex.retrieval_plan
-        ex.retrieval_plan = lambda *a, **k: (
-            [("goto", absent), ("pickup", absent), ("goto", "table"), ("place", "table")] + real(*a, **k)
-        )
-        return ex
-
-    agent.explorer_factory = with_a_phantom_cover
+    _edit_plans(
+        agent, lambda plan: [("goto", absent), ("pickup", absent), ("goto", "table"), ("place", "table")] + plan
+    )
     agent.start()
     agent.handle("find the mug")
     t = agent.handle("yes")
@@ -329,15 +334,7 @@ def test_a_pickup_refused_under_a_cup_lifts_the_cup_first(world):
     pickup ("lemon is covered by cup"); the agent lifts that cup, sets it down and takes the lemon."""
     _scene(world, objects=[{"id": "cup", "on": "table"}, {"id": "lemon", "under": "cup"}])
     agent = _agent(world, {"find the lemon": [("pickup", "lemon")]})
-    make = agent.explorer_factory
-
-    def loses_the_lift(w):
-        ex = make(w)
-        real = ex.retrieval_plan
-        ex.retrieval_plan = lambda *a, **k: real(*a, **k)[-2:]  # goto lemon, pickup lemon
-        return ex
-
-    agent.explorer_factory = loses_the_lift
+    _edit_plans(agent, lambda plan: plan[-2:])  # goto lemon, pickup lemon: the lift of the cup lost
     agent.start()
     agent.handle("find the lemon")
     t = agent.handle("yes")

@@ -44,7 +44,7 @@ from runtime.agent.dialog import NO, YES, DialogManager, classify_dialog_act, no
 from runtime.agent.history import ActionHistory, Belief, HistoryEntry, Pose
 from runtime.grounding import Grounder, Referring, load_vision_config, parse_referring
 from runtime.screening import Screener
-from sim.objects import instance_symbol
+from sim.objects import device_of, instance_symbol
 from sim.ontology import Ontology, default_ontology
 from sim.world import resolve_by_iou
 
@@ -490,12 +490,7 @@ class BeastAgent:
         put_back = a.action == "pickup" and res.success
         if put_back:  # holding the wrong thing: put it back where it was taken
             turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
-            here = self._put_back_surface()
-            if here != self._area(tuple(self.obs.robot_pose)):  # it stands at a fuse box or lamp: the nearest surface
-                went = self._timed_execute(turn, lambda: self.world.execute([("goto", here)])[-1])
-                self._log(turn, AgentAction("goto", here), "map", went)
-            back = self._timed_execute(turn, lambda: self.world.execute([("place", here)])[-1])
-            self._log(turn, AgentAction("place", here), "map", back)
+            here, back = self._set_down(turn)
             if not back.success:
                 turn.says.append(self.dialog.error(back.status, here))
                 turn.failed = True
@@ -514,6 +509,17 @@ class BeastAgent:
         self.queue.push_front(a)
         return True
 
+    def _set_down(self, turn: Turn) -> tuple[str, Any]:
+        """Put what is in the hand on ``_put_back_surface`` (driving there first unless the robot
+        stands at it: at a fuse box or lamp it is the nearest surface); (where, the place's result)."""
+        here = self._put_back_surface()
+        if here != self._area(tuple(self.obs.robot_pose)):
+            went = self._timed_execute(turn, lambda: self.world.execute([("goto", here)])[-1])
+            self._log(turn, AgentAction("goto", here, origin="recovery"), "map", went)
+        back = self._timed_execute(turn, lambda: self.world.execute([("place", here)])[-1])
+        self._log(turn, AgentAction("place", here, origin="recovery"), "map", back)
+        return here, back
+
     def _put_back_surface(self) -> str:
         """Where a wrong pickup goes back: the fixture the robot stands at when things can be put on
         it, else the nearest open surface on the floor plan (place-able and not a closable box)."""
@@ -527,9 +533,8 @@ class BeastAgent:
         if fits(here, open_ok=True):  # an open fridge it took the wrong milk from takes it back
             return here
         x, y, _ = self.obs.robot_pose
-        plan = self.world.fixture_map()
-        ok = [f for f in plan if fits(f, open_ok=False)]
-        return min(ok, key=lambda f: math.hypot(plan[f][0] - x, plan[f][1] - y)) if ok else (here or "table")
+        ok = [f for f in self.world.fixture_map() if fits(f, open_ok=False)]
+        return self.world.nearest_fixture(x, y, among=ok) or here or "table"
 
     def _resolve_none(self, a: AgentAction, turn: Turn) -> str | None:
         held = self.belief.held
@@ -701,8 +706,7 @@ class BeastAgent:
                 if det is None:
                     continue
                 iid = resolve_by_iou(det.mask, view.gt_instance, view.gt_ids)
-                if iid is not None and iid.endswith("_start"):  # a start button is its device's, as for head masks
-                    iid = iid.removesuffix("_start")
+                iid = device_of(iid) if iid is not None else None  # a start button is its device's, as for head masks
                 if iid in self._avoid_ids.get(symbol, ()):
                     continue  # the world named this one when it was asked for the symbol before
                 if iid is not None and iid in known:
@@ -926,9 +930,7 @@ class BeastAgent:
         if held is not None and self.belief.held is None:
             # the explorer restores what it lifts; should it ever come back holding something, that
             # is not what the user asked for: set it down before following the plan
-            where = self._put_back_surface()
-            res = self._timed_execute(turn, lambda: self.world.execute([("goto", where), ("place", where)])[-1])
-            self._log(turn, AgentAction("place", where, origin="recovery"), "map", res)
+            where, res = self._set_down(turn)
             self.notes.append(f"the explorer left the {held} in the hand: set down on the {where} ({res.status})")
         return self._plan_from_graph(a, symbol, turn)
 

@@ -14,7 +14,6 @@ and counts interactions (open, close, pickup, place; ``goto`` is navigation).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -187,10 +186,7 @@ class ActionModule:
 
     def _fixture_near(self, pos: np.ndarray) -> str | None:
         """The fixture whose footprint centre is nearest to ``pos`` on the floor plan."""
-        plan = wr.unwrap(self.world).fixture_map()
-        if not plan:
-            return None
-        return min(plan, key=lambda f: math.hypot(plan[f][0] - float(pos[0]), plan[f][1] - float(pos[1])))
+        return wr.unwrap(self.world).nearest_fixture(float(pos[0]), float(pos[1]))
 
     def retrieval_steps(self, skill: str, target: str, idle: str) -> list[tuple[str, str]]:
         """Ontology actions for one ACSG action node in a retrieval plan."""
