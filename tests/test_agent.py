@@ -241,6 +241,30 @@ def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):
     assert agent._put_back_surface() == "counter"
 
 
+def test_a_full_surface_passes_what_is_set_down_to_the_next_nearest(world):
+    """Setting down what is in the hand where the robot stands, on a surface with no room (a sink
+    with no free spot, pickup_deliver-007): it goes to the next nearest surface, and the hand ends empty."""
+    from runtime.agent.agent import Turn
+
+    _scene(world, objects=[{"id": "apple", "on": "counter"}])
+    agent = _agent(world, {}, explore=False)
+    agent.start()
+    assert [r.status for r in world.execute([("goto", "apple"), ("pickup", "apple")])][-1] == "ActionSuccessful"
+    world.set_base_pose(*world.approach_pose("counter"))
+    agent.obs = world.observe()
+    caps = world.cfg["capacity"]
+    world.cfg["capacity"] = {**caps, "counter": 0}
+    try:
+        turn = Turn("")
+        where, res = agent._set_down(turn)
+    finally:
+        world.cfg["capacity"] = caps
+    steps = [(s.action, s.target, s.status) for s in turn.steps]
+    assert steps[0] == ("place", "counter", "ReceptacleIsFull"), steps
+    assert where != "counter" and res.status == "ActionSuccessful", steps
+    assert world.held is None and ("on", "apple", where) in set(world.predicates())
+
+
 def test_belief_refuses_a_second_pickup_and_explains_errors(world):
     _scene(world, powered=False, objects=[{"id": "apple", "on": "counter"}, {"id": "bread", "on": "counter"}])
     table = {

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import re
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NoReturn
@@ -511,24 +512,33 @@ class BeastAgent:
 
     def _set_down(self, turn: Turn) -> tuple[str, Any]:
         """Put what is in the hand on ``_put_back_surface`` (driving there first unless the robot
-        stands at it: at a fuse box or lamp it is the nearest surface); (where, the place's result)."""
-        here = self._put_back_surface()
-        if here != self._area(tuple(self.obs.robot_pose)):
-            went = self._timed_execute(turn, lambda: self.world.execute([("goto", here)])[-1])
-            self._log(turn, AgentAction("goto", here, origin="recovery"), "map", went)
-        back = self._timed_execute(turn, lambda: self.world.execute([("place", here)])[-1])
-        self._log(turn, AgentAction("place", here, origin="recovery"), "map", back)
-        return here, back
+        stands at it: at a fuse box or lamp it is the nearest surface); a full one (a sink with no
+        free spot) passes it on to the next nearest, up to ``set_down_tries``. (where, the place's result)."""
+        tried: list[str] = []
+        while True:
+            here = self._put_back_surface(exclude=tried)
+            if here != self._area(tuple(self.obs.robot_pose)):
+                went = self._timed_execute(turn, lambda here=here: self.world.execute([("goto", here)])[-1])
+                self._log(turn, AgentAction("goto", here, origin="recovery"), "map", went)
+            back = self._timed_execute(turn, lambda here=here: self.world.execute([("place", here)])[-1])
+            self._log(turn, AgentAction("place", here, origin="recovery"), "map", back)
+            tried.append(here)
+            if back.success or back.status != "ReceptacleIsFull" or len(tried) >= int(self.cfg["set_down_tries"]):
+                return here, back
+            self.obs = self.world.observe()
 
-    def _put_back_surface(self) -> str:
+    def _put_back_surface(self, exclude: Iterable[str] = ()) -> str:
         """Where a wrong pickup goes back: the fixture the robot stands at when things can be put on
-        it, else the nearest open surface on the floor plan (place-able and not a closable box)."""
+        it, else the nearest open surface on the floor plan (place-able and not a closable box);
+        never one of ``exclude`` (found full) while another is left."""
         here = self._area(tuple(self.obs.robot_pose))
         closable = set(self.onto.group("openable"))
+        skip = set(exclude)
 
         def fits(f: str | None, open_ok: bool) -> bool:
             shut = f in closable and not (open_ok and self.belief.open.get(f, False))
-            return f is not None and f != "trash_can" and self.onto.is_afforded("place", f) and not shut
+            ok = f is not None and f not in skip and f != "trash_can" and self.onto.is_afforded("place", f)
+            return ok and not shut
 
         if fits(here, open_ok=True):  # an open fridge it took the wrong milk from takes it back
             return here
