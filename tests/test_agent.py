@@ -239,6 +239,11 @@ def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):
     world.set_base_pose(*world.approach_pose("counter"))
     agent.obs = world.observe()
     assert agent._put_back_surface() == "counter"
+    for device in ("color_changer", "sink"):  # a device beside it would fill up (capacity) or get in the way
+        world.set_base_pose(*world.approach_pose(device))
+        agent.obs = world.observe()
+        assert agent._area(tuple(agent.obs.robot_pose)) == device
+        assert agent._put_back_surface() in ("table", "counter", "shelf", "cabinet", "drawer", "fridge")
 
 
 def test_a_full_surface_passes_what_is_set_down_to_the_next_nearest(world):

@@ -530,14 +530,15 @@ class BeastAgent:
     def _put_back_surface(self, exclude: Iterable[str] = ()) -> str:
         """Where a wrong pickup goes back: the fixture the robot stands at when things can be put on
         it, else the nearest open surface on the floor plan (place-able and not a closable box);
-        never one of ``exclude`` (found full) while another is left."""
+        never a device of ``set_down_avoid`` (a bread left on the color changer fills it), nor one of
+        ``exclude`` (found full) while another is left."""
         here = self._area(tuple(self.obs.robot_pose))
         closable = set(self.onto.group("openable"))
-        skip = set(exclude)
+        skip, avoid = set(exclude), set(self.cfg["set_down_avoid"])
 
         def fits(f: str | None, open_ok: bool) -> bool:
             shut = f in closable and not (open_ok and self.belief.open.get(f, False))
-            ok = f is not None and f not in skip and f != "trash_can" and self.onto.is_afforded("place", f)
+            ok = f is not None and f not in skip and f not in avoid and self.onto.is_afforded("place", f)
             return ok and not shut
 
         if fits(here, open_ok=True):  # an open fridge it took the wrong milk from takes it back
