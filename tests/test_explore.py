@@ -445,6 +445,27 @@ def test_a_learned_node_is_acted_on_as_the_object_where_it_was_seen(world):
     assert world.held is None and state_snapshot(rw) == before
 
 
+def test_a_second_learned_node_of_the_lifted_object_moves_with_it(world):
+    """A learned model can see one object as two (the cup also as a mug). Lifting `cup` moves the
+    world's cup_2, and its twin `mug` moves with it: the look at the emptied spot must not carve the
+    mug away as gone (insert_in_device-027 lost its mug that way, and searched by viewpoints)."""
+    from runtime.explore.perception import Detection, OracleVision
+
+    class SeesTheCupTwice(OracleVision):
+        def detect(self, view):
+            dets = [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
+            return dets + [Detection("mug", d.mask, d.score * 0.9, None) for d in dets if d.label == "cup"]
+
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "cup_2", "on": "table"}, {"id": "apple", "under": "cup_2"}]))
+    said = []
+    ex = Explorer(rw, backend=SeesTheCupTwice(8), progress=said.append)
+    ex.explore()
+    assert "mug" in ex.graph.objects and ("pick:cup", "apple", "reveals") in ex.graph.edges, said
+    assert not [m for m in said if "mug is gone" in m], said
+    assert world.held is None
+
+
 def test_a_lift_looks_under_the_object_when_the_box_it_is_said_to_be_in_is_shut(world):
     """A learned graph can put a cup on the counter "inside" the cabinet next to it; the cabinet's
     joint says it is shut, so the look after the lift goes to the spot, where the apple is."""

@@ -100,6 +100,7 @@ class Explorer:
         self.actions = ActionModule(world, self.cfg)
         self.actions.resolve = self._world_target
         self._targets: dict[str, str] = {}  # learned node -> the world instance it was resolved to
+        self._moved_twins: dict[str, list[str]] = {}  # lifted node -> its twins, moved with it
         self.report = ExplorationReport()
         self.progress = progress or (lambda _msg: None)
         self.frames: list[tuple[str, np.ndarray]] | None = [] if record_frames else None
@@ -125,17 +126,34 @@ class Explorer:
         """
         if node in self._targets:
             return self._targets[node]
+        best = self._object_at(node)
+        if best is None:
+            return node
+        self._targets[node] = best
+        return best
+
+    def _object_at(self, node: str) -> str | None:
+        """The world's movable nearest a learned movable node's centroid, within ``resolve_radius_m``."""
         n = self.memory.nodes.get(node)
         if n is None or n.hint is not None or n.kind != "movable" or not len(n.keys()):
-            return node
+            return None
         w = wr.unwrap(self.world)
         c = self.memory.centroid(node)
         near = {o: float(np.linalg.norm(st.object_pos(w, o) - c)) for o in w.active if o != w.held}
         best = min(near, key=near.get, default=None)
         if best is None or near[best] > float(self.cfg["actions"].get("resolve_radius_m", 0.15)):
-            return node
-        self._targets[node] = best
+            return None
         return best
+
+    def _twins(self, node: str) -> list[str]:
+        """Other learned nodes of the object ``node`` acts on (a mug also seen as ``cup_3``): they move
+        with it, so the look at the emptied spot does not carve them away as gone."""
+        if self.tracks_instances:
+            return []
+        target = self._world_target(node)
+        if node not in self._targets:  # not resolved to any object: nothing will move
+            return []
+        return [n for n in self.memory.nodes if n != node and self._object_at(n) == target]
 
     # -- perception -> memory -> graph ---------------------------------------------------------------
     def perceive(self, views: list[View]) -> list[str]:
@@ -321,6 +339,7 @@ class Explorer:
         lo, hi = self.memory.bbox(obj)
         if e.skill == "pick":
             self.stack.push(StackEntry("restore", "pick_back", obj))
+        twins = self._twins(obj)
         r = self.actions.pick_to_idle(obj, support[1] if support else None, leave_support=e.skill == "move")
         self.report.interactions += r.interactions
         if not r.ok:
@@ -328,7 +347,9 @@ class Explorer:
             return
         self.graph.actions[aid].status = "done"
         mv = self.actions.moved[obj]
-        self.memory.shift(obj, mv.now - mv.origin[0])
+        self._moved_twins[obj] = twins
+        for n in [obj, *twins]:
+            self.memory.shift(n, mv.now - mv.origin[0])
         box = support[1] if support and support[0] == "inside" and support[1] in self.graph.objects else None
         w = wr.unwrap(self.world)
         # a closed box (its joint encoder) did not hold it: a learned graph can put the counter's cups
@@ -379,8 +400,10 @@ class Explorer:
         if not r.ok:
             self._fail(action_id("pick", obj), f"put the {obj} back", r.status, r.message)
             return
-        if obj in self.memory.nodes and mv.now is not None:
-            self.memory.shift(obj, mv.origin[0] - mv.now)
+        if mv.now is not None:
+            for n in [obj, *self._moved_twins.pop(obj, [])]:
+                if n in self.memory.nodes:
+                    self.memory.shift(n, mv.origin[0] - mv.now)
         self.perceive([self._spot_view(mv.origin[0], f"back_{obj}")])
 
     # -- interventions -------------------------------------------------------------------------------------
