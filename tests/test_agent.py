@@ -377,6 +377,29 @@ def test_a_pickup_refused_under_a_cup_lifts_the_cup_first(world):
     assert ("holding", "cup") not in set(world.predicates())
 
 
+def test_a_plan_that_lifts_a_cover_with_the_hand_full_sets_the_held_object_down_first(world):
+    """Holding the mug, "go to the lemon" follows the graph's plan, which lifts the cup over the
+    lemon: the mug is set down, the cup lifted and set aside, and the mug taken again."""
+    _scene(
+        world, objects=[{"id": "mug", "on": "cabinet"}, {"id": "cup", "on": "table"}, {"id": "lemon", "under": "cup"}]
+    )
+    agent = _agent(world, {"find the mug": [("pickup", "mug")], "go to the lemon": [("goto", "lemon")]})
+    agent.start()
+    agent.handle("find the mug")
+    agent.handle("yes")
+    assert world.held == "mug" and agent.explorer is not None
+    t = agent.handle("go to the lemon")
+    if t.question:
+        t = agent.handle("yes")
+    steps = [(s.action, s.target, s.status) for s in t.steps]
+    assert world.held == "mug" and agent.belief.held == "mug", steps
+    assert not any(s.status == "AlreadyHoldingObject" for s in t.steps), steps
+    lift = steps.index(("pickup", "cup", "ActionSuccessful"))
+    assert ("place", steps[lift - 2][1], "ActionSuccessful") in steps[:lift], steps  # the mug set down first
+    assert world.is_accessible("lemon") and steps[-1][:2] == ("goto", "lemon"), steps
+    assert any("mug" in said and "cup" in said for said in t.says)
+
+
 def test_an_object_the_explorer_left_in_the_hand_is_set_down_first(world):
     _scene(world, objects=[{"id": "mug", "on": "cabinet"}, {"id": "bowl", "on": "table"}])
     agent = _agent(world, {"find the mug": [("pickup", "mug")]})

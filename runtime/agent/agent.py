@@ -567,6 +567,8 @@ class BeastAgent:
                 if not a.meta.get("from_none") or a.meta.get("single"):  # not for "heat it" (pickup none, ...)
                     turn.says.append(self.dialog.say("already_have", object=held))
                 return False  # already holding it: nothing to do
+            if held is not None and self._lift_with_full_hand(a, held, turn):
+                return False
             if held is not None:
                 turn.says.append(self.dialog.say("already_holding", held=held, object=a.target))
                 self._stop(clear=True)
@@ -870,6 +872,44 @@ class BeastAgent:
             a,
         ]
         self.queue.push_front(steps)
+        return True
+
+    def _lift_with_full_hand(self, a: AgentAction, held: str, turn: Turn) -> bool:
+        """A retrieval plan lifts a cover or blocker while the hand holds something ("pour it into
+        the bowl" with the bowl under a cup, pour_container-011): set the held object down, lift and
+        set aside the cover as planned, then take the held object again and go on with the plan."""
+        goal = a.meta.get("plan_for")
+        if (
+            a.origin != "plan"
+            or goal in (None, instance_symbol(str(a.target)))
+            or a.retries >= int(self.cfg["max_recoveries"])
+        ):
+            return False
+        a.retries += 1
+        rest = list(self.queue)
+        aside = []
+        if (
+            len(rest) >= 2
+            and all(r.origin == "plan" for r in rest[:2])
+            and (rest[0].action, rest[1].action) == ("goto", "place")
+            and rest[0].target == rest[1].target
+        ):
+            aside = [self.queue.pop(), self.queue.pop()]  # where the plan sets the cover down
+        where = self._put_back_surface()
+        cover = instance_symbol(str(a.target))
+        turn.says.append(self.dialog.say("free_hand", held=instance_symbol(held), action="lift", object=cover))
+        meta = {"plan_for": goal}
+        self.queue.push_front(
+            [
+                AgentAction("goto", where, a.instruction, origin="recovery"),
+                AgentAction("place", where, a.instruction, origin="recovery"),
+                AgentAction("goto", a.target, a.instruction, origin="plan", meta=dict(meta)),
+                a,
+                *aside,
+                AgentAction("goto", held, a.instruction, origin="plan", meta=dict(meta)),
+                AgentAction("pickup", held, a.instruction, origin="plan", meta=dict(meta)),
+            ]
+        )
         return True
 
     def _skip_absent_cover(self, a: AgentAction, res: Any) -> bool:
