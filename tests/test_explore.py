@@ -466,6 +466,37 @@ def test_a_second_learned_node_of_the_lifted_object_moves_with_it(world):
     assert world.held is None
 
 
+def test_a_learned_node_never_resolves_to_what_the_camera_cannot_see(world):
+    """A learned node is resolved to the world's movable nearest where it was seen, but never to one
+    inside a shut box or under a cup (find_hidden-016: bowls seen by the fridge became its cup_2)."""
+    from runtime.explore.perception import Detection, OracleVision
+
+    class Hintless(OracleVision):
+        def detect(self, view):
+            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
+
+    rw = wr.RuledWorld(world)
+    objects = [{"id": "plate", "on": "counter"}, {"id": "mug", "on": "fridge"}]
+    rw.reset(spec([*objects, {"id": "cup", "on": "table"}, {"id": "lemon", "under": "cup"}]))
+    ex = Explorer(rw, backend=Hintless(8))
+    rw.execute([("goto", "counter")])
+    ex.perceive([ex.perception.scan_view("counter")])
+    assert "plate" in ex.memory.nodes and ex._object_at("plate") == "plate"
+    real = ex.memory.centroid
+
+    def seen_at(obj):  # the learned plate node, as if its voxels lay where obj is
+        at = st.object_pos(world, obj)
+        ex.memory.centroid = lambda n: at if n == "plate" else real(n)
+
+    seen_at("mug")
+    assert st.is_open(world, "fridge") is False and ex._object_at("plate") is None
+    seen_at("lemon")
+    assert ex._object_at("plate") == "cup"  # the cup over it, not the lemon it hides
+    assert [r.status for r in rw.execute([("goto", "fridge"), ("open", "fridge")])][-1] == "ActionSuccessful"
+    seen_at("mug")
+    assert ex._object_at("plate") == "mug"  # in the open fridge it can be seen
+
+
 def test_a_lift_looks_under_the_object_when_the_box_it_is_said_to_be_in_is_shut(world):
     """A learned graph can put a cup on the counter "inside" the cabinet next to it; the cabinet's
     joint says it is shut, so the look after the lift goes to the spot, where the apple is."""

@@ -133,13 +133,21 @@ class Explorer:
         return best
 
     def _object_at(self, node: str) -> str | None:
-        """The world's movable nearest a learned movable node's centroid, within ``resolve_radius_m``."""
+        """The world's movable nearest a learned movable node's centroid, within ``resolve_radius_m``,
+        among those the camera can have seen: not under a cup, not inside a shut box (the cup in the
+        closed fridge is not the bowl seen in front of it, find_hidden-016)."""
         n = self.memory.nodes.get(node)
         if n is None or n.hint is not None or n.kind != "movable" or not len(n.keys()):
             return None
         w = wr.unwrap(self.world)
         c = self.memory.centroid(node)
-        near = {o: float(np.linalg.norm(st.object_pos(w, o) - c)) for o in w.active if o != w.held}
+
+        def visible(o: str) -> bool:
+            loc = st.location_of(w, o)
+            shut = loc is not None and loc[1] in w.env.fixtures and st.is_open(w, loc[1]) is False
+            return w.is_accessible(o) and not shut
+
+        near = {o: float(np.linalg.norm(st.object_pos(w, o) - c)) for o in w.active if o != w.held and visible(o)}
         best = min(near, key=near.get, default=None)
         if best is None or near[best] > float(self.cfg["actions"].get("resolve_radius_m", 0.15)):
             return None
