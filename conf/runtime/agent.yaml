@@ -18,6 +18,8 @@ recover_wrong_target: true  # the world acted on another object than asked (a wr
 wrong_target_radius_m: 0.08  # ... masks of the object centred within this (plus that object's radius) are skipped
 set_down_tries: 3            # setting down what is in the hand: a full surface passes it on to the next nearest
 set_down_avoid: [trash_can, sink, color_changer, time_machine, microwave]  # ... never on these (devices fill up)
+set_down_surfaces: [counter, table]  # ... away from where it stands: the nearest of these first (a physical
+                             # grasp from the high, crowded shelf often fails)
 explore_on_find: true        # RoboEXP: build the ACSG when a find starts and reach hidden objects by its plan
 find:
   max_viewpoints: 13         # static viewpoints visited before giving up

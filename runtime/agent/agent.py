@@ -529,7 +529,8 @@ class BeastAgent:
 
     def _put_back_surface(self, exclude: Iterable[str] = ()) -> str:
         """Where a wrong pickup goes back: the fixture the robot stands at when things can be put on
-        it, else the nearest open surface on the floor plan (place-able and not a closable box);
+        it, else the nearest open surface on the floor plan (place-able and not a closable box; one
+        of ``set_down_surfaces`` while one is left);
         never a device of ``set_down_avoid`` (a bread left on the color changer fills it), nor one of
         ``exclude`` (found full) while another is left."""
         here = self._area(tuple(self.obs.robot_pose))
@@ -545,7 +546,8 @@ class BeastAgent:
             return here
         x, y, _ = self.obs.robot_pose
         ok = [f for f in self.world.fixture_map() if fits(f, open_ok=False)]
-        return self.world.nearest_fixture(x, y, among=ok) or here or "table"
+        low = [f for f in ok if f in self.cfg["set_down_surfaces"]]  # work surfaces first: not up on the shelf
+        return self.world.nearest_fixture(x, y, among=low or ok) or here or "table"
 
     def _resolve_none(self, a: AgentAction, turn: Turn) -> str | None:
         held = self.belief.held
