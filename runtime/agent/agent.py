@@ -136,6 +136,18 @@ class _Stop(Exception):
 
 
 # -- the agent -----------------------------------------------------------------------------------------
+
+
+def _sets_aside(steps: list[AgentAction]) -> bool:
+    """Whether ``steps`` start with a retrieval plan's set-aside of what it lifted: goto R, place R."""
+    return (
+        len(steps) >= 2
+        and all(r.origin == "plan" for r in steps[:2])
+        and (steps[0].action, steps[1].action) == ("goto", "place")
+        and steps[0].target == steps[1].target
+    )
+
+
 class BeastAgent:
     def __init__(
         self,
@@ -530,9 +542,8 @@ class BeastAgent:
     def _put_back_surface(self, exclude: Iterable[str] = ()) -> str:
         """Where a wrong pickup goes back: the fixture the robot stands at when things can be put on
         it, else the nearest open surface on the floor plan (place-able and not a closable box; one
-        of ``set_down_surfaces`` while one is left);
-        never a device of ``set_down_avoid`` (a bread left on the color changer fills it), nor one of
-        ``exclude`` (found full) while another is left."""
+        of ``set_down_surfaces`` while one is left); never a device of ``set_down_avoid`` (a bread
+        left on the color changer fills it), nor one of ``exclude`` (found full) while another is left."""
         here = self._area(tuple(self.obs.robot_pose))
         closable = set(self.onto.group("openable"))
         skip, avoid = set(exclude), set(self.cfg["set_down_avoid"])
@@ -888,15 +899,9 @@ class BeastAgent:
         ):
             return False
         a.retries += 1
-        rest = list(self.queue)
-        aside = []
-        if (
-            len(rest) >= 2
-            and all(r.origin == "plan" for r in rest[:2])
-            and (rest[0].action, rest[1].action) == ("goto", "place")
-            and rest[0].target == rest[1].target
-        ):
-            aside = [self.queue.pop(), self.queue.pop()]  # where the plan sets the cover down
+        aside = (
+            [self.queue.pop(), self.queue.pop()] if _sets_aside(list(self.queue)) else []
+        )  # where the plan puts the cover
         where = self._put_back_surface()
         cover = instance_symbol(str(a.target))
         turn.says.append(self.dialog.say("free_hand", held=instance_symbol(held), action="lift", object=cover))
@@ -928,12 +933,7 @@ class BeastAgent:
         k = 0
         if a.action == "goto" and rest and rest[0].origin == "plan" and instance_symbol(rest[0].target) == sym:
             k = 1  # its pickup
-        if (
-            len(rest) >= k + 2
-            and all(r.origin == "plan" for r in rest[k : k + 2])
-            and (rest[k].action, rest[k + 1].action) == ("goto", "place")
-            and rest[k].target == rest[k + 1].target
-        ):
+        if _sets_aside(rest[k:]):
             k += 2  # where it would have been set down
         for _ in range(k):
             self.queue.pop()
