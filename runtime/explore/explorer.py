@@ -132,22 +132,28 @@ class Explorer:
         self._targets[node] = best
         return best
 
-    def _object_at(self, node: str) -> str | None:
-        """The world's movable nearest a learned movable node's centroid, within ``resolve_radius_m``,
-        among those the camera can have seen: not under a cup, not inside a shut box (the cup in the
-        closed fridge is not the bowl seen in front of it, find_hidden-016)."""
+    def _visible_movables(self) -> list[str]:
+        """The world's movables the camera can have seen: not held, not under a cup, not inside a shut
+        box (the cup in the closed fridge is not the bowl seen in front of it, find_hidden-016)."""
+        w = wr.unwrap(self.world)
+
+        def visible(o: str) -> bool:
+            loc = st.location_of(w, o)
+            shut = loc is not None and loc[1] in w.env.fixtures and st.is_open(w, loc[1]) is False
+            return o != w.held and w.is_accessible(o) and not shut
+
+        return [o for o in w.active if visible(o)]
+
+    def _object_at(self, node: str, among: list[str] | None = None) -> str | None:
+        """The movable of ``among`` (default ``_visible_movables``) nearest a learned movable node's
+        centroid, within ``resolve_radius_m``."""
         n = self.memory.nodes.get(node)
         if n is None or n.hint is not None or n.kind != "movable" or not len(n.keys()):
             return None
         w = wr.unwrap(self.world)
         c = self.memory.centroid(node)
-
-        def visible(o: str) -> bool:
-            loc = st.location_of(w, o)
-            shut = loc is not None and loc[1] in w.env.fixtures and st.is_open(w, loc[1]) is False
-            return w.is_accessible(o) and not shut
-
-        near = {o: float(np.linalg.norm(st.object_pos(w, o) - c)) for o in w.active if o != w.held and visible(o)}
+        objs = self._visible_movables() if among is None else among
+        near = {o: float(np.linalg.norm(st.object_pos(w, o) - c)) for o in objs}
         best = min(near, key=near.get, default=None)
         if best is None or near[best] > float(self.cfg["actions"].get("resolve_radius_m", 0.15)):
             return None
@@ -161,7 +167,8 @@ class Explorer:
         target = self._world_target(node)
         if node not in self._targets:  # not resolved to any object: nothing will move
             return []
-        return [n for n in self.memory.nodes if n != node and self._object_at(n) == target]
+        seen = self._visible_movables()  # once for every node, not per node
+        return [n for n in self.memory.nodes if n != node and self._object_at(n, seen) == target]
 
     # -- perception -> memory -> graph ---------------------------------------------------------------
     def perceive(self, views: list[View]) -> list[str]:
