@@ -17,6 +17,7 @@ from runtime.explore import world_rules as wr  # noqa: E402
 from runtime.explore.acsg import ActionConditionedSceneGraph  # noqa: E402
 from runtime.explore.explorer import ExplorationError, Explorer, load_explore_config  # noqa: E402
 from runtime.explore.metrics import build_scene, graph_edit_distance, ground_truth_acsg, state_snapshot  # noqa: E402
+from runtime.explore.perception import Detection, OracleVision  # noqa: E402
 from sim import state as st  # noqa: E402
 from sim.ontology import default_ontology  # noqa: E402
 from sim.scene import SceneSpec  # noqa: E402
@@ -27,6 +28,13 @@ def world():
     from sim.world import World
 
     return World(0)
+
+
+class Hintless(OracleVision):
+    """Oracle masks without the instance hints: the explorer names nodes itself, as with a learned model."""
+
+    def detect(self, view):
+        return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
 
 
 def explore(world, scene, **rules):
@@ -401,11 +409,6 @@ def test_a_learned_backends_own_node_ids_are_aligned_before_scoring(world):
     metrics match them to the ground truth by label and position first, so the GED measures the
     graph, not the naming."""
     from runtime.explore.metrics import align_to_ground_truth, score
-    from runtime.explore.perception import Detection, OracleVision
-
-    class Hintless(OracleVision):
-        def detect(self, view):
-            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
 
     scene, _ = build_scene("drawers", 8000, world)
     rw = wr.RuledWorld(world)
@@ -428,12 +431,6 @@ def test_a_learned_backends_own_node_ids_are_aligned_before_scoring(world):
 def test_a_learned_node_is_acted_on_as_the_object_where_it_was_seen(world):
     """Without hints the explorer names the world's cup_2 `cup` (its first cup); there is no `cup` in
     the world, so the robot points at where it saw it and the world resolves cup_2 there."""
-    from runtime.explore.perception import Detection, OracleVision
-
-    class Hintless(OracleVision):
-        def detect(self, view):
-            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
-
     rw = wr.RuledWorld(world)
     rw.reset(spec([{"id": "cup_2", "on": "table"}, {"id": "apple", "under": "cup_2"}]))
     before = state_snapshot(rw)
@@ -449,11 +446,10 @@ def test_a_second_learned_node_of_the_lifted_object_moves_with_it(world):
     """A learned model can see one object as two (the cup also as a mug). Lifting `cup` moves the
     world's cup_2, and its twin `mug` moves with it: the look at the emptied spot must not carve the
     mug away as gone (insert_in_device-027 lost its mug that way, and searched by viewpoints)."""
-    from runtime.explore.perception import Detection, OracleVision
 
-    class SeesTheCupTwice(OracleVision):
+    class SeesTheCupTwice(Hintless):
         def detect(self, view):
-            dets = [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
+            dets = super().detect(view)
             return dets + [Detection("mug", d.mask, d.score * 0.9, None) for d in dets if d.label == "cup"]
 
     rw = wr.RuledWorld(world)
@@ -469,12 +465,6 @@ def test_a_second_learned_node_of_the_lifted_object_moves_with_it(world):
 def test_a_learned_node_never_resolves_to_what_the_camera_cannot_see(world):
     """A learned node is resolved to the world's movable nearest where it was seen, but never to one
     inside a shut box or under a cup (find_hidden-016: bowls seen by the fridge became its cup_2)."""
-    from runtime.explore.perception import Detection, OracleVision
-
-    class Hintless(OracleVision):
-        def detect(self, view):
-            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
-
     rw = wr.RuledWorld(world)
     objects = [{"id": "plate", "on": "counter"}, {"id": "mug", "on": "fridge"}]
     rw.reset(spec([*objects, {"id": "cup", "on": "table"}, {"id": "lemon", "under": "cup"}]))
@@ -500,12 +490,6 @@ def test_a_learned_node_never_resolves_to_what_the_camera_cannot_see(world):
 def test_a_lift_looks_under_the_object_when_the_box_it_is_said_to_be_in_is_shut(world):
     """A learned graph can put a cup on the counter "inside" the cabinet next to it; the cabinet's
     joint says it is shut, so the look after the lift goes to the spot, where the apple is."""
-    from runtime.explore.perception import Detection, OracleVision
-
-    class Hintless(OracleVision):
-        def detect(self, view):
-            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
-
     rw = wr.RuledWorld(world)
     rw.reset(spec([{"id": "cup_2", "on": "table"}, {"id": "apple", "under": "cup_2"}]))
     ex = Explorer(rw, backend=Hintless(8))
