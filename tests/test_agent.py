@@ -487,3 +487,47 @@ def test_missions_cli_with_the_real_predictor(tiny_bundle, tmp_path):
     res = run_cli([*args, "--bundle", str(tmp_path / "no_bundle")], ROOT)
     assert res.returncode == 2 and "beast missions: error:" in res.stderr
     assert Path(out / "summary.json").is_file()  # the earlier run's output is untouched
+def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    suite = tmp_path / "suite.jsonl"
+    res = run_cli(["-m", "runtime.cli", "missions", "--make-suite", str(suite), "--per-type", "1", "--quiet"], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    out = tmp_path / "run"
+    partial = tmp_path / ".run.partial.jsonl"
+    args = ["-m", "runtime.cli", "missions", "--file", str(suite), "--out", str(out), "--quiet"]
+    args += ["--bundle", str(tiny_bundle), "--no-explore"]
+    # the user presses Ctrl-C once the first mission is done: it is kept, the rest is not run
+    proc = subprocess.Popen([sys.executable, *args], cwd=ROOT, stderr=subprocess.PIPE, text=True, env=os.environ)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if partial.is_file() and len(partial.read_text().splitlines()) >= 2:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-2000:]
+    assert "--resume" in err.strip().splitlines()[-1] and not out.exists()
+    lines = partial.read_text().splitlines()
+    done = [json.loads(x) for x in lines[1:]]
+    assert 1 <= len(done) < 12 and done[0]["id"] == read_suite(suite)[0]["id"]
+    # mark the kept result, and tear a last line the way a kill during a write would
+    done[0]["seconds"] = -1.0
+    partial.write_text("\n".join([lines[0], *(json.dumps(r) for r in done)]) + '\n{"id": "tor')
+    res = run_cli(args, ROOT)  # without --resume it will not start over on top of them
+    assert res.returncode == 2 and "--resume" in res.stderr.strip().splitlines()[-1]
+    res = run_cli([*args, "--resume", "--fidelity", "physics"], ROOT)  # not the run the checkpoint is from
+    assert res.returncode == 2 and "fidelity" in res.stderr.strip().splitlines()[-1]
+    assert partial.is_file()
+    res = run_cli([*args, "--resume", "--limit", "3"], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    results = [json.loads(x) for x in (out / "missions.jsonl").read_text().splitlines()]
+    assert [r["id"] for r in results] == [r["id"] for r in read_suite(suite)[:3]]
+    assert results[0]["seconds"] == -1.0  # taken over, not run again
+    assert json.loads((out / "summary.json").read_text())["n"] == 3 and not partial.exists()
+
+

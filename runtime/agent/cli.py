@@ -3,7 +3,7 @@
     beast chat [--seed 3 | --scene F.yaml] [--out DIR]      talk to the agent; :show saves the camera image
     beast demo [--out DIR]                                  the scripted session of conf/runtime/demo.yaml -> GIF/MP4 + transcript
     beast missions --make-suite suite.jsonl --per-type 30 --seed 0
-    beast missions --file suite.jsonl --out DIR [--backend oracle|maskrcnn] [--fidelity fast] [--limit K]
+    beast missions --file suite.jsonl --out DIR [--backend oracle|maskrcnn] [--fidelity fast] [--limit K] [--resume]
 
 Bad input (a missing bundle, a malformed mission file, an unknown backend) is one line on stderr, exit 2.
 """
@@ -165,7 +165,16 @@ def _demo_scene(cfg: dict[str, Any], seed: int) -> Any:
 
 # -- missions -------------------------------------------------------------------------------------------
 def missions(args: argparse.Namespace) -> None:
-    from runtime.agent.missions import SuiteError, make_suite, read_suite, run_mission, summarise, table4, write_suite
+    from runtime.agent.missions import (
+        Checkpoint,
+        SuiteError,
+        make_suite,
+        read_suite,
+        run_mission,
+        summarise,
+        table4,
+        write_suite,
+    )
 
     if args.make_suite:
         from sim.world import World
@@ -187,6 +196,23 @@ def missions(args: argparse.Namespace) -> None:
         raise AgentInputError(str(e)) from None
     if args.limit:
         rows = rows[: args.limit]
+    out = Path(args.out)
+    vision = str(Path(args.vision_dir).resolve()) if args.backend == "maskrcnn" else None
+    run = Checkpoint.describe(
+        args.file, backend=args.backend, fidelity=args.fidelity, vision_dir=vision, explore=not args.no_explore
+    )
+    ckpt = Checkpoint(out, run)
+    if ckpt.path.is_file() and not args.resume:
+        raise AgentInputError(
+            f"{ckpt.path} holds the finished missions of a stopped run: "
+            "pass --resume to go on from them, or delete the file to start over"
+        )
+    try:
+        done = {r["id"]: r for r in ckpt.done()}
+    except SuiteError as e:
+        raise AgentInputError(str(e)) from None
+    results = [done[r["id"]] for r in rows if r["id"] in done]
+    todo = [r for r in rows if r["id"] not in done]
     from tqdm import tqdm
 
     from sim.world import World
@@ -194,19 +220,33 @@ def missions(args: argparse.Namespace) -> None:
     args.seed = 0
     world = World(0, fidelity=args.fidelity)
     factory = _agent(args, world).new_session  # one model load; every mission starts a fresh session
-    results = []
-    bar = tqdm(rows, desc=f"missions ({args.backend})", unit="mission", disable=args.quiet)
-    for row in bar:
-        results.append(run_mission(factory, world, row))
-        bar.set_postfix(success=f"{sum(r['success'] for r in results)}/{len(results)}")
+    if results and not args.quiet:
+        print(f"beast missions: {len(results)} missions taken from {ckpt.path}, {len(todo)} to run", file=sys.stderr)
+    ckpt.open(list(done.values()))  # all of them, also any outside this run's --limit
+    bar = tqdm(todo, desc=f"missions ({args.backend})", unit="mission", disable=args.quiet)
+    try:
+        for row in bar:
+            results.append(run_mission(factory, world, row))
+            ckpt.add(results[-1])
+            bar.set_postfix(success=f"{sum(r['success'] for r in results)}/{len(results)}")
+    except KeyboardInterrupt:
+        ckpt.close(remove=False)
+        print(
+            f"beast missions: stopped after {len(results)} of {len(rows)} missions; they are kept in {ckpt.path}, "
+            "and the same command with --resume goes on from there",
+            file=sys.stderr,
+        )
+        raise SystemExit(130) from None
+    order = {r["id"]: i for i, r in enumerate(rows)}
+    results.sort(key=lambda r: order[r["id"]])
     summary = summarise(results, args.backend, args.fidelity)
     paper = yaml.safe_load(PAPER_TABLE4.read_text()) if PAPER_TABLE4.is_file() else None
     table = table4([summary], paper)
-    out = Path(args.out)
     with atomic_directory(out) as tmp:
         atomic_write_json(tmp / "summary.json", summary)
         atomic_write_text(tmp / "missions.jsonl", "".join(json.dumps(r) + "\n" for r in results))
         atomic_write_text(tmp / "table4.md", table)
+    ckpt.close(remove=set(done) <= set(order))  # kept while it holds missions outside this output
     print(table)
     print(f"beast missions: {summary['n']} missions, success {100 * summary['success_rate']:.1f}%; wrote {out}")
 
@@ -227,6 +267,11 @@ def build_parser(command: str) -> argparse.ArgumentParser:
         ap.add_argument("--file", help="the mission suite to run (JSONL; see runtime/agent/missions.py)")
         ap.add_argument("--out", help="output directory: summary.json, missions.jsonl, table4.md")
         ap.add_argument("--limit", type=int, default=0, help="run only the first K missions")
+        ap.add_argument(
+            "--resume",
+            action="store_true",
+            help="go on from the missions a stopped run kept in .OUT.partial.jsonl (same suite and settings)",
+        )
         ap.add_argument("--make-suite", metavar="F", help="write a generated suite to F instead of running one")
         ap.add_argument("--per-type", type=int, default=30, help="--make-suite: missions per mission type")
         ap.add_argument("--seed", type=int, default=0, help="--make-suite: first scene seed")

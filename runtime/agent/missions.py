@@ -315,6 +315,76 @@ def run_mission(agent_factory: Callable[[], Any], world: Any, row: dict[str, Any
     }
 
 
+class Checkpoint:
+    """Finished missions kept beside the output while a suite runs, so a stopped run loses nothing.
+
+    Every result is appended (and flushed to disk) to ``.<out>.partial.jsonl`` as soon as its mission
+    ends; the first line says what run it belongs to (the suite's path and content hash, backend,
+    fidelity, vision weights, exploration). ``--resume`` takes the finished missions from it and runs
+    only the rest; the file is removed once the output directory is written.
+    """
+
+    def __init__(self, out: str | Path, run: dict[str, Any]):
+        out = Path(out)
+        self.path = out.with_name(f".{out.name}.partial.jsonl")
+        self.run = run
+        self._fh: Any = None
+
+    @staticmethod
+    def describe(suite: str | Path, **settings: Any) -> dict[str, Any]:
+        """The run a checkpoint belongs to: the suite file (path and sha256) and the given settings."""
+        import hashlib
+
+        p = Path(suite)
+        return {"suite": str(p.resolve()), "suite_sha256": hashlib.sha256(p.read_bytes()).hexdigest(), **settings}
+
+    def done(self) -> list[dict[str, Any]]:
+        """The results already in the checkpoint (none when there is none); a torn last line is dropped."""
+        if not self.path.is_file():
+            return []
+        lines = [x for x in self.path.read_text().splitlines() if x.strip()]
+        rows = []
+        for i, line in enumerate(lines):
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError:
+                if i == len(lines) - 1:  # the run was stopped while writing it: that mission runs again
+                    break
+                raise SuiteError(f"{self.path} line {i + 1}: not valid JSON; delete the file to start over") from None
+        if not rows or not isinstance(rows[0], dict) or "run" not in rows[0]:
+            raise SuiteError(f"{self.path}: not a mission checkpoint; delete it to start over")
+        have = rows[0]["run"]
+        differ = sorted(k for k in set(have) | set(self.run) if have.get(k) != self.run.get(k))
+        if differ:
+            k = differ[0]
+            raise SuiteError(
+                f"{self.path} is from another run ({k}: {have.get(k)!r}, now {self.run.get(k)!r}); "
+                "run it with the same settings, or delete the file to start over"
+            )
+        return rows[1:]
+
+    def open(self, keep: list[dict[str, Any]]) -> None:
+        """Start the checkpoint afresh with ``keep`` (the results taken over from an earlier run)."""
+        from sim.files import atomic_write_text
+
+        atomic_write_text(self.path, "".join(json.dumps(r) + "\n" for r in [{"run": self.run}, *keep]))
+        self._fh = self.path.open("a")
+
+    def add(self, result: dict[str, Any]) -> None:
+        import os
+
+        self._fh.write(json.dumps(result) + "\n")
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+
+    def close(self, remove: bool) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+        if remove:
+            self.path.unlink(missing_ok=True)
+
+
 def summarise(results: list[dict[str, Any]], backend: str, fidelity: str) -> dict[str, Any]:
     by_type: dict[str, dict[str, Any]] = {}
     for t in MISSION_TYPES:
