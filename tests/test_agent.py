@@ -487,6 +487,8 @@ def test_missions_cli_with_the_real_predictor(tiny_bundle, tmp_path):
     res = run_cli([*args, "--bundle", str(tmp_path / "no_bundle")], ROOT)
     assert res.returncode == 2 and "beast missions: error:" in res.stderr
     assert Path(out / "summary.json").is_file()  # the earlier run's output is untouched
+
+
 def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_path):
     import os
     import signal
@@ -529,5 +531,3 @@ def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_p
     assert [r["id"] for r in results] == [r["id"] for r in read_suite(suite)[:3]]
     assert results[0]["seconds"] == -1.0  # taken over, not run again
     assert json.loads((out / "summary.json").read_text())["n"] == 3 and not partial.exists()
-
-
