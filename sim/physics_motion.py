@@ -72,7 +72,7 @@ import numpy as np
 from sim import state as st
 from sim.arm import GRIP_SITE
 from sim.objects import instance_symbol
-from sim.skills import DOWN, Failure, Motion, facing
+from sim.skills import DOWN, SLIPPED, Failure, Motion, facing
 
 if TYPE_CHECKING:  # pragma: no cover
     from sim.world import World
@@ -675,8 +675,31 @@ class PhysicsMotion(Motion):
         return float(q[0] - q[1])
 
     def _gripper(self, world: World, close: bool, n: int | None = None) -> None:
+        self._squeeze(world)
         self._grip = 1.0 if close else -1.0
         self.hold(world, int(n or self.pc(world)["grasp"]["close_steps"]))
+
+    def _squeeze(self, world: World) -> None:
+        """Drive closing fingers ``grasp.squeeze`` past their closed stop (their open end unchanged).
+
+        The fingers are position servos (1000 N/m, 20 N at most) whose closed target is the joint's
+        stop, so a 6 mm ring wall was held with about 3 N a finger and a bowl, pinched at one wall,
+        tilted out of the fingers in the probe lift. The target past the stop squeezes with
+        1000 N/m x (squeeze + the finger's gap) instead; with nothing between them the fingers rest
+        on their joint stops. Computed from the joints' ranges, so it can be applied any number of times.
+        """
+        ctx = self._ctx(world)
+        m, robot = world.m, ctx["robot"]
+        s = float(self.pc(world)["grasp"].get("squeeze", 0.0))
+        acts = np.asarray(robot._ref_actuators_indexes_dict["right_gripper"])
+        lo, hi = [], []
+        for a in acts:
+            jlo, jhi = m.jnt_range[m.actuator_trnid[a, 0]]
+            lo.append(jlo - s if abs(jlo) < abs(jhi) else jlo)
+            hi.append(jhi + s if abs(jhi) <= abs(jlo) else jhi)
+        m.actuator_ctrlrange[acts] = np.stack([lo, hi], axis=-1)
+        ctrl = robot.part_controllers["right_gripper"]
+        ctrl.actuator_min, ctrl.actuator_max = np.array(lo), np.array(hi)
 
     # -- weld assist -------------------------------------------------------------------------
     def _weld(self, world: World, body: int, torque: bool = True) -> None:
@@ -779,11 +802,8 @@ class PhysicsMotion(Motion):
         top = p[2] + e.top
         if sym in RINGS:
             t = float(world.cfg["objects"][sym].get("t", 0.012)) if sym != "tape" else 0.012
-            radial = np.array([x - p[0], y - p[1], 0.0])
-            radial /= max(np.linalg.norm(radial), 1e-9)
+            radial = self._ring_face(world, obj, np.array([x - p[0], y - p[1], 0.0]))
             r = e.radius if sym != "mug" else float(world.cfg["objects"]["mug"]["r"])
-            if sym == "cup":  # a cup is upside down: its wall is taken from the top near the rim
-                pass
             point = p + radial * (r - t / 2)
             point[2] = top - min(gc["depth"], 0.6 * e.height)
             return point, radial
@@ -807,6 +827,28 @@ class PhysicsMotion(Motion):
         point = np.array([centre[0], centre[1], top - min(gc["depth"], 0.5 * e.height)])
         point[2] = max(point[2], p[2] + e.bottom + gc["floor_clearance"])
         return point, best
+
+    @staticmethod
+    def _ring_face(world: World, obj: str, towards: np.ndarray) -> np.ndarray:
+        """The outward normal of the ring's flat wall panel nearest the direction ``towards``.
+
+        A ring's wall is ``n`` flat boxes (sim.objects._ring: 8 for tape, 10 otherwise), box ``i``
+        centred at angle 2 pi i / n in the object's frame. Pinching along that panel's normal puts
+        both pads flat on its faces; along the bare direction to the robot they met it up to
+        180/n degrees askew, on an edge or across a seam, and the wall slipped out in the probe lift.
+        A mug's panel 0 carries its handle, so the next panel is taken there.
+        """
+        sym = instance_symbol(obj)
+        n = 8 if sym == "tape" else 10
+        Rb = world.d.xmat[world.env.movable_body_ids[obj]].reshape(3, 3)
+        yaw = math.atan2(Rb[1, 0], Rb[0, 0])
+        step = 2 * math.pi / n
+        rel = _wrap(math.atan2(towards[1], towards[0]) - yaw) / step
+        k = round(rel)
+        if sym == "mug" and k % n == 0:
+            k = 1 if rel >= 0 else -1
+        a = yaw + step * k
+        return np.array([math.cos(a), math.sin(a), 0.0])
 
     def _align(self, world: World, u: np.ndarray) -> np.ndarray:
         """``down_grip(u)`` or ``down_grip(-u)``, whichever is nearer the gripper's yaw now."""
@@ -882,7 +924,7 @@ class PhysicsMotion(Motion):
                 # the retry cannot be planned from here (the slip moved it, or the arm is where the
                 # first try left it): back to the carry pose and report the slip
                 self.go_carry(world, home)
-                raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} slipped (no two-finger hold)") from None
+                raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)") from None
             if joint is not None:
                 break
             self._gripper(world, close=False)
@@ -890,7 +932,7 @@ class PhysicsMotion(Motion):
             self.move_grip(world, g + np.array([0.0, 0.0, gc["pre_height"]]), R)
         else:
             self.go_carry(world, home)
-            raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} slipped (no two-finger hold)")
+            raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)")
         self._weld(world, body)  # weld assist: only after the two-finger hold lifted it
         world.held = obj
         bp, bR = self._base_frame(world)
@@ -900,7 +942,7 @@ class PhysicsMotion(Motion):
         if st.is_holding(world) is None:
             self._unweld(world)
             world.held = None
-            raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way up")
+            raise Failure("ObjectNotPickedUp", f"the {obj} {SLIPPED} out on the way up")
 
     def _grasp_once(self, world: World, obj: str, body: int) -> tuple[np.ndarray, bool | None]:
         """One try: over the object, down, close, probe lift. (grip R, whether joint paths were used),

@@ -58,6 +58,7 @@ STATUSES = (
     "UnsupportedAction",
 )
 OK = "ActionSuccessful"
+SLIPPED = "slipped"  # in every ObjectNotPickedUp message of a grasp that did not hold (another try may)
 ROTATIONS = {"left_45": 45.0, "left_90": 90.0, "right_45": -45.0, "right_90": -90.0, "around": 180.0}
 
 

@@ -102,6 +102,29 @@ def test_pickup_holds_with_both_fingers_and_place_rests_on_the_table(world):
     assert not world.d.eq_active.any()
 
 
+def test_a_bowl_is_pinched_square_across_one_wall_panel_and_held(world):
+    """A ring's wall is flat panels: the fingers close along one panel's normal (not the bare
+    direction to the robot, up to 18 degrees askew), squeezing past their closed stop, and the
+    bowl, pinched at one side of its wall, follows the probe lift instead of tilting out."""
+    import math
+
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "table"))
+    body = world.env.movable_body_ids["bowl"]
+    z0 = float(st_pos(world, "bowl")[2])
+    do(world, ("pickup", "bowl"))
+    assert world.held == "bowl" and all(motion._pad_contacts(world, {body}))
+    assert float(st_pos(world, "bowl")[2]) > z0 + 0.05
+    _, R = motion._grip_pose(world)
+    Rb = world.d.xmat[body].reshape(3, 3)
+    rel = math.degrees(math.atan2(R[1, 0], R[0, 0]) - math.atan2(Rb[1, 0], Rb[0, 0]))
+    assert min(abs(rel - 36 * round(rel / 36)), 36) < 4  # along a panel normal (10 panels, 36 degrees apart)
+    acts = world.env.robots[0]._ref_actuators_indexes_dict["right_gripper"]
+    assert world.m.actuator_ctrlrange[acts].min() < 0 < world.m.actuator_ctrlrange[acts].max()
+    do(world, ("place", "table"))
+
+
 def test_reach_plans_roll_the_real_base_only_up_to_the_fixture(world):
     """The IK may roll the base along its heading; in physics only as far as the base's real
     footprint box stays out of the fixture in front (the clearance circle allows more)."""
@@ -249,3 +272,44 @@ def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
     assert world.held == "bread" and agent.belief.held == "bread", steps
     assert any(s.status == "AlreadyHoldingObject" for s in turn.steps)
     assert any("bread" in s for s in turn.says)
+
+
+def test_the_agent_tries_a_slipped_grasp_again_then_says_it_slipped(world):
+    """A pickup that slips is tried once more from a fresh approach without the user; when that
+    slips too, the agent says the object slipped (not "I need to pick something up first")."""
+    from runtime.agent.agent import ActionPredictor, BeastAgent, load_agent_config
+
+    class Table(ActionPredictor):
+        def __init__(self):
+            super().__init__(load_agent_config(), bundle="unused")
+
+        def model(self, text):
+            return [("pickup", "bread")], 1.0
+
+    world.reset(world.spec_path)
+    m = world.m
+    b = world.env.movable_body_ids["bread"]
+    geoms = world.contact_geoms["bread"]
+    keep = m.body_mass[b], m.body_inertia[b].copy(), m.geom_priority[geoms].copy(), m.geom_friction[geoms].copy()
+    scale = 5.0 / m.body_mass[b]  # a heavy, slippery loaf (its friction wins over the pads'): every grasp slips,
+    m.body_mass[b] *= scale  # and it stays on the counter (a 25 kg one sinks into it, out of the camera's view)
+    m.body_inertia[b] *= scale
+    m.geom_priority[geoms] = 5
+    m.geom_friction[geoms] = [0.3, 0.005, 0.0001]
+    size, world.camera_size = world.camera_size, 96  # the bread is a few pixels at the module's 32
+    try:
+        do(world, ("goto", "counter"))
+        agent = BeastAgent.build(world, backend="oracle", use_embeddings=False, explore=False)
+        agent.predictor = Table()
+        agent.cfg = {**agent.cfg, "max_recoveries": 1}
+        agent.start()  # it looks around first, so it knows where the bread is
+        turn = agent.handle("pick up the bread")
+    finally:
+        m.body_mass[b], m.body_inertia[b], m.geom_priority[geoms], m.geom_friction[geoms] = keep
+        world.camera_size = size
+    steps = [(s.action, s.target, s.status) for s in turn.steps]
+    assert steps.count(("pickup", "bread", "ObjectNotPickedUp")) == 2, (steps, turn.says)
+    assert ("goto", "bread", "ActionSuccessful") in steps  # the fresh approach between the two
+    said = " ".join(turn.says)
+    assert "try" in said.lower() and "slipped" in said and "pick something up first" not in said, turn.says
+    assert world.held is None and agent.belief.held is None
