@@ -1,11 +1,12 @@
 """Physics-fidelity pickups only: goto and pickup of accessible objects on open surfaces, per class.
 
-    python benchmarks/bench_pickup.py [--first-seed 0] [--scenes 6] [--per-scene 3]
+    python benchmarks/bench_pickup.py [--first-seed 0] [--scenes 6] [--per-scene 3] [--only bowl cup mug tape]
 
 For every seeded scene, up to ``--per-scene`` accessible objects resting on a fixture that is not
 a closed container (sorted by name) are each tried from a fresh reset: ``goto`` the object, then
 ``pickup``. Prints one line per attempt (seed, object, support, status, message, wall time) and
 a Markdown table of successes per object class. A failed goto is reported and not counted.
+``--only`` keeps the objects of the given classes (``cup`` also takes ``cup_2``).
 """
 
 from __future__ import annotations
@@ -34,13 +35,15 @@ def main() -> None:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--scenes", type=int, default=6)
     ap.add_argument("--per-scene", type=int, default=3)
+    ap.add_argument("--only", nargs="+", metavar="CLASS", help="only objects of these classes (e.g. the rings)")
     args = ap.parse_args()
     world = World(args.first_seed, fidelity="physics")
     tally: dict[str, list[int]] = defaultdict(lambda: [0, 0])
     t_all = time.perf_counter()
     for seed in range(args.first_seed, args.first_seed + args.scenes):
         world.reset(seed)
-        objs = on_open_surfaces(world)[: args.per_scene]
+        objs = [o for o in on_open_surfaces(world) if not args.only or instance_symbol(o) in args.only]
+        objs = objs[: args.per_scene]
         for obj in objs:
             world.reset(seed)
             support = st.location_of(world, obj)
