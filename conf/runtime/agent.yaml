@@ -8,6 +8,7 @@ vision: vision.yaml          # beside this file: the grounding backend (oracle |
 max_batches_per_utterance: 40   # the paper's K: batches the agent may run before it must listen again
 recover_out_of_range: true   # TargetOutOfRange: go to the target and retry, without asking the user
 max_recoveries: 2            # per action
+regrasp_slipped: true        # a pickup that slipped (physics): go to the object again and retry (max_recoveries)
 initial_look_around: true    # look around once when a session starts, so belief knows what is in view
 wrist_grounding: true        # no mask in the head camera: look with the wrist camera (scan and front views) first
 map_check: true              # a fixture's mask must lie where the floor plan has that fixture (depth back-projection)
@@ -61,6 +62,7 @@ phrases:
   ack_pickup: ["Got it!", "I've got the {object}.", "Picked up the {object}."]
   ack_place: ["Put it down.", "The {held} is on the {object} now.", "Placed it."]
   filler_travel: ["Cool! Heading there now.", "On my way.", "Going there now."]
+  regrasp: ["The {object} slipped, let me try that again.", "I lost my grip on the {object}. Trying once more."]
   filler_search: ["I'm still looking.", "Still searching...", "Not here either, I'll keep looking."]
   ask_find: ["I don't see a {object}. Would you like me to look for it? Please answer yes or no.",
              "I can't see any {object} from here. Should I search for it? Yes or no?"]
@@ -100,6 +102,8 @@ phrases:
                       "Nothing happens, the {object} seems unpowered. Maybe the breaker is off?"]
     AlreadyHoldingObject: ["I'm already holding something, so I can't pick that up.", "My hand is full."]
     ObjectNotPickedUp: ["I'm not holding anything to put there.", "I need to pick something up first."]
+    "pickup:ObjectNotPickedUp": ["I couldn't get a grip on the {object}, it slipped out of my fingers.",
+                                 "The {object} slipped out of my hand. I couldn't pick it up."]
     ReceptacleIsClosed: ["The {object} is closed. I need to open it first.", "I can't, the {object} is shut. Should I open it? Tell me to open it."]
     ReceptacleIsFull: ["There's no room in the {object}.", "The {object} is full already."]
     UnsupportedNavigation: ["Sorry, I can't get there. I think there's something blocking my way.", "I can't drive there from here."]

@@ -47,6 +47,7 @@ from runtime.grounding import Grounder, Referring, load_vision_config, parse_ref
 from runtime.screening import Screener
 from sim.objects import device_of, instance_symbol
 from sim.ontology import Ontology, default_ontology
+from sim.skills import SLIPPED
 from sim.world import resolve_by_iou
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf" / "runtime"
@@ -799,6 +800,8 @@ class BeastAgent:
             goto = AgentAction("goto", a.target, a.instruction, a.colour, origin="recovery", meta=dict(a.meta))
             self.queue.push_front([AgentAction("look_around", origin="recovery"), goto, a])
             return
+        if self._regrasp(a, res, turn):
+            return
         if self._skip_absent_cover(a, res):
             return
         if self._free_hand(a, res, turn):
@@ -821,9 +824,23 @@ class BeastAgent:
                     ]
                     self.queue.push_front([*fix, a])
                     return
-        turn.says.append(self.dialog.error(res.status, sym))
+        turn.says.append(self.dialog.error(res.status, sym, a.action))
         turn.failed = True
         self._stop(clear=True)
+
+    def _regrasp(self, a: AgentAction, res: Any, turn: Turn) -> bool:
+        """A grasp that slipped (physics: no two-finger hold, or out on the way up) is tried again
+        from a fresh approach, without the user; an object too wide for the fingers is not."""
+        slipped = SLIPPED in res.message
+        if not (a.action == "pickup" and res.status == "ObjectNotPickedUp" and slipped and res.resolved):
+            return False
+        if not self.cfg.get("regrasp_slipped", True) or a.retries >= int(self.cfg["max_recoveries"]):
+            return False
+        a.retries += 1
+        turn.says.append(self.dialog.say("regrasp", object=instance_symbol(res.resolved)))
+        goto = AgentAction("goto", a.target, a.instruction, a.colour, origin="recovery", meta=dict(a.meta))
+        self.queue.push_front([goto, a])
+        return True
 
     def _free_hand(self, a: AgentAction, res: Any, turn: Turn) -> bool:
         """In physics the hand that holds something cannot take a handle or press a switch

@@ -51,5 +51,9 @@ class DialogManager:
         text = re.sub(r"\{(\w+)\}", lambda m: tags.get(m.group(1), "it"), text)
         return re.sub(r"\b([Aa]) (?=[aeiou])", r"\1n ", text)  # "a apple" -> "an apple"
 
-    def error(self, status: str, obj: str | None) -> str:
-        return self.say("errors", status=status, object=obj or "it")
+    def error(self, status: str, obj: str | None, action: str | None = None) -> str:
+        """The explanation of a failed action's status; ``errors`` may hold ``"<action>:<status>"``
+        lists for a status that means something else per action (a pickup's slip vs a place with
+        nothing in the hand)."""
+        key = f"{action}:{status}"
+        return self.say("errors", status=key if key in self.phrases["errors"] else status, object=obj or "it")
