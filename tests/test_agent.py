@@ -63,6 +63,13 @@ def test_yes_no_dialog_acts_and_varied_phrasing():
     assert len(said) > 1  # never the same phrase twice in a row
     assert dm.say("ask_find", object="apple").count("an apple") == 1 or "apple" in dm.say("ask_find", object="apple")
     assert "unpowered" in dm.error("ObjectUnpowered", "lamp") or "power" in dm.error("ObjectUnpowered", "lamp")
+    # one status, three meanings: a place with nothing in the hand, a pickup of a too-big object, a slip
+    errors = CFG["phrases"]["errors"]
+    assert dm.error("ObjectNotPickedUp", "bowl", "place") in errors["ObjectNotPickedUp"]
+    assert dm.error("ObjectNotPickedUp", "plate", "pickup") in [
+        x.replace("{object}", "plate") for x in errors["pickup:ObjectNotPickedUp"]
+    ]
+    assert "slipped" in dm.error("ObjectNotPickedUp", "bowl", "pickup", "slipped")
 
 
 def test_history_resolves_none_only_with_afforded_objects():

@@ -102,8 +102,10 @@ phrases:
                       "Nothing happens, the {object} seems unpowered. Maybe the breaker is off?"]
     AlreadyHoldingObject: ["I'm already holding something, so I can't pick that up.", "My hand is full."]
     ObjectNotPickedUp: ["I'm not holding anything to put there.", "I need to pick something up first."]
-    "pickup:ObjectNotPickedUp": ["I couldn't get a grip on the {object}, it slipped out of my fingers.",
-                                 "The {object} slipped out of my hand. I couldn't pick it up."]
+    "pickup:ObjectNotPickedUp": ["I couldn't pick up the {object}, it doesn't fit in my gripper.",
+                                 "The {object} is too big for my hand, I can't pick it up."]
+    "pickup:ObjectNotPickedUp:slipped": ["I couldn't get a grip on the {object}, it slipped out of my fingers.",
+                                         "The {object} slipped out of my hand. I couldn't pick it up."]
     ReceptacleIsClosed: ["The {object} is closed. I need to open it first.", "I can't, the {object} is shut. Should I open it? Tell me to open it."]
     ReceptacleIsFull: ["There's no room in the {object}.", "The {object} is full already."]
     UnsupportedNavigation: ["Sorry, I can't get there. I think there's something blocking my way.", "I can't drive there from here."]

@@ -824,7 +824,7 @@ class BeastAgent:
                     ]
                     self.queue.push_front([*fix, a])
                     return
-        turn.says.append(self.dialog.error(res.status, sym, a.action))
+        turn.says.append(self.dialog.error(res.status, sym, a.action, SLIPPED if SLIPPED in res.message else None))
         turn.failed = True
         self._stop(clear=True)
 

@@ -51,9 +51,10 @@ class DialogManager:
         text = re.sub(r"\{(\w+)\}", lambda m: tags.get(m.group(1), "it"), text)
         return re.sub(r"\b([Aa]) (?=[aeiou])", r"\1n ", text)  # "a apple" -> "an apple"
 
-    def error(self, status: str, obj: str | None, action: str | None = None) -> str:
-        """The explanation of a failed action's status; ``errors`` may hold ``"<action>:<status>"``
-        lists for a status that means something else per action (a pickup's slip vs a place with
-        nothing in the hand)."""
-        key = f"{action}:{status}"
-        return self.say("errors", status=key if key in self.phrases["errors"] else status, object=obj or "it")
+    def error(self, status: str, obj: str | None, action: str | None = None, detail: str | None = None) -> str:
+        """The explanation of a failed action's status. ``errors`` may hold ``"<action>:<status>"``
+        lists for a status that means something else per action (a pickup that failed vs a place
+        with nothing in the hand), and ``"<action>:<status>:<detail>"`` for one cause of it (a slip)."""
+        keys = [f"{action}:{status}:{detail}", f"{action}:{status}", status]
+        key = next(k for k in keys if k in self.phrases["errors"] or k == status)
+        return self.say("errors", status=key, object=obj or "it")
