@@ -2,10 +2,12 @@
 
 robosuite ships bread, can, cereal, milk, lemon and bottle; mug, cup, bowl, plate, apple,
 banana, tape and spoon are built here from primitives. The cup is an upside-down cup: a ring
-with a closed top and no bottom, so it can cover another object (and a smaller cup). Colour is
+with a closed top and no bottom, so it can cover another object (and a smaller cup), and its foot
+on top (what a gripper takes: the 10 cm cup is wider than the fingers open). Colour is
 an attribute of the instance, applied to its visual geoms' rgba by :mod:`sim.state`.
 
-Every movable has a free joint; its frame is the centre of its bounding box, its
+Every movable has a free joint; its frame is the centre of its bounding box (the cup's: of its
+wall, the foot above it), its
 ``bottom_site``/``top_site`` give the vertical extent and ``horizontal_radius`` the footprint.
 """
 
@@ -98,6 +100,7 @@ def _procedural(symbol: str, name: str, dims: dict[str, Any], scale: float) -> P
     rgba = DEFAULT_RGBA[symbol]
     x = Mjcf(name)
     d = {k: v * scale for k, v in dims.items() if k != "scale_step"}
+    bottom = None  # the body frame's height above the object's lowest point: half the height unless set
     if symbol in ("mug", "bowl"):
         r, h, t = d["r"], d["h"], d["t"]
         parts = _ring(x, r, h, t, 0.0, rgba) + [x.cyl((0, 0, -h / 2 + t / 2), r - t, t / 2, rgba, "base")]
@@ -106,9 +109,14 @@ def _procedural(symbol: str, name: str, dims: dict[str, Any], scale: float) -> P
         half = (r, r, h / 2)
     elif symbol == "cup":
         r, h, t = d["r"], d["h"], d["t"]
-        # upside down: closed top, open bottom, so it covers what it is put over
-        parts = _ring(x, r, h, t, 0.0, rgba) + [x.cyl((0, 0, h / 2 - t / 2), r - t / 2, t / 2, rgba, "top")]
-        half = (r, r, h / 2)
+        # upside down: closed top, open bottom, so it covers what it is put over; its foot is on top
+        # (a gripper that opens 8 cm can take the foot, not the 10 cm cup)
+        fr, fh = d.get("foot_r", 0.0), d.get("foot_h", 0.0)
+        plastic = 'density="400"'  # as the wall: cup_2 (0.2 kg, not 0.31) stays in a friction grip of its foot
+        parts = _ring(x, r, h, t, 0.0, rgba) + [x.cyl((0, 0, h / 2 - t / 2), r - t / 2, t / 2, rgba, "top", plastic)]
+        if fr > 0 and fh > 0:
+            parts.append(x.cyl((0, 0, h / 2 + fh / 2), fr, fh / 2, rgba, "foot", plastic))
+        half, bottom = (r, r, (h + fh) / 2), -h / 2
     elif symbol == "plate":
         r, h = d["r"], d["h"]
         parts = [x.cyl((0, 0, 0), r, h / 2, rgba, "disc", extra='density="500"')]
@@ -140,7 +148,7 @@ def _procedural(symbol: str, name: str, dims: dict[str, Any], scale: float) -> P
         half = (2 * r, h / 2 + r, r)
     else:
         raise KeyError(f"no procedural builder for {symbol!r}")
-    xml = x.document("".join(parts), half, -half[2])
+    xml = x.document("".join(parts), half, -half[2] if bottom is None else bottom)
     return ProceduralObject(name, xml)
 
 

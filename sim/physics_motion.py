@@ -25,8 +25,9 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   target). Sideways reaches (handles, buttons, switches), where the OSC from the tucked carry pose
   runs into joint limits, follow a joint-space path to the IK posture, tracked by a joint PD with
   the model's gravity/Coriolis torques written to the arm's torque actuators.
-- **pickup** (``grasp``): top-down over the object's centre across its narrow side (or over the
-  wall nearest the robot for rings: mugs, cups, bowls, tape), pre-grasp above (reached along a
+- **pickup** (``grasp``): top-down over the object's centre across its narrow side (or across
+  the flat wall panel nearest the robot for rings: mugs, bowls, tape; an upside-down cup across
+  the foot on its top), closing fingers squeeze past their stop (``grasp.squeeze``), pre-grasp above (reached along a
   joint-space path to its IK posture, ``grasp.joint_pre``), the OSC's straight descent, close,
   then a probe lift *without any assist*. Success needs contacts of both finger pads with the
   object, fingers stopped by it (not fully closed) and the object risen with the hand; otherwise
@@ -79,7 +80,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 EEF_BODY = "gripper0_right_eef"
 PADS = ("gripper0_right_finger1_pad_collision", "gripper0_right_finger2_pad_collision")
-RINGS = ("mug", "cup", "bowl", "tape")  # grasped over their wall
+RINGS = ("mug", "bowl", "tape")  # grasped over their wall (the upside-down cup: across its foot)
 WELD_PREFIX = "beast_grasp_"
 
 
@@ -800,6 +801,12 @@ class PhysicsMotion(Motion):
         x, y, yaw = world.base_pose()
         sym = instance_symbol(obj)
         top = p[2] + e.top
+        foot = world.cfg["objects"].get(sym, {}).get("foot_h", 0.0) if sym == "cup" else 0.0
+        if foot:  # across the foot's diameter, at its middle height (the cup hangs below it)
+            scale = e.radius / float(world.cfg["objects"]["cup"]["r"])
+            radial = np.array([x - p[0], y - p[1], 0.0])
+            radial /= max(float(np.linalg.norm(radial)), 1e-9)
+            return np.array([p[0], p[1], top - foot * scale / 2]), radial
         if sym in RINGS:
             t = float(world.cfg["objects"][sym].get("t", 0.012)) if sym != "tape" else 0.012
             radial = self._ring_face(world, obj, np.array([x - p[0], y - p[1], 0.0]))
@@ -1006,10 +1013,24 @@ class PhysicsMotion(Motion):
                 return out + (pos - pos)  # same height as the spot
         return None
 
+    def _drop(self, world: World, obj: str, pos: np.ndarray) -> tuple[str, np.ndarray] | None:
+        """For a spot in an open bin (``place.drop_into``): the bin and where the held object's
+        centre is let go, ``place.drop_height`` above its rim; None for any other spot."""
+        pc = self.pc(world)["place"]
+        for name in pc.get("drop_into", []):
+            reg = st.fixture_region(world, name)
+            if reg is not None and reg.contains(pos, margin=0.02):
+                rim = float(reg.centre[2] + reg.half[2])
+                return name, np.array([pos[0], pos[1], rim + pc["drop_height"] - st.object_extent(world, obj).bottom])
+        return None
+
     def can_release(self, world: World, obj: str, pos: np.ndarray) -> bool:
         m, d = world.m, world.d
         off = self._offset(world, obj)
         lift = self.pc(world)["place"]["lift"]
+        drop = self._drop(world, obj, pos)
+        if drop is not None:
+            pos, lift = drop[1], 0.0
         q0 = d.qpos.copy()
         r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), DOWN, roll=roll_range(world))
         d.qpos[:] = q0
@@ -1018,6 +1039,10 @@ class PhysicsMotion(Motion):
 
     def release(self, world: World, obj: str, pos: np.ndarray) -> None:
         pc = self.pc(world)["place"]
+        drop = self._drop(world, obj, pos)
+        if drop is not None:
+            self._drop_into(world, obj, *drop)
+            return
         home = np.array(world.base_pose()[:2])
         off = self._offset(world, obj)
         R = self._hold_R(world)
@@ -1062,6 +1087,34 @@ class PhysicsMotion(Motion):
             or abs(rest[2] - pos[2]) > pc["rest_tolerance"]
         ):
             raise Failure("TargetInaccessible", f"the {obj} came to rest {off_xy:.2f} m off the spot")
+
+    def _drop_into(self, world: World, obj: str, bin_name: str, at: np.ndarray) -> None:
+        """Over the open bin, let go at ``at`` (the held object's centre) and retract; the object must
+        then rest in the bin (``st.location_of``), else ``TargetInaccessible``."""
+        pc = self.pc(world)["place"]
+        home = np.array(world.base_pose()[:2])
+        off = self._offset(world, obj)
+        R = self._hold_R(world)
+        goal = at - off
+        roll, torso, q_arm, _ = self._plan(world, goal, DOWN, f"the spot over the {bin_name} for {obj}")
+        self._posture(world, q_arm)
+        self.move_grip(world, goal + np.array([0.0, 0.0, pc["clearance"]]), R, torso=torso, roll=roll)
+        self.move_grip(world, goal, R, torso=torso, speed=pc["speed"])
+        if st.is_holding(world) is None:
+            self._unweld(world)
+            world.held = None
+            raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way to the {bin_name}")
+        self._unweld(world)
+        self._gripper(world, close=False)
+        world.held = None
+        world._physics_hold_R = None
+        g, _ = self._grip_pose(world)
+        self.move_grip(world, g + np.array([0.0, 0.0, pc["retract"]]), R, torso=torso)
+        self.go_carry(world, home)
+        self.hold(world, pc["rest_steps"])
+        loc = st.location_of(world, obj)
+        if loc is None or loc[1] != bin_name:
+            raise Failure("TargetInaccessible", f"the {obj} fell beside the {bin_name}, not into it")
 
     # -- articulations -----------------------------------------------------------------------
     def _site_path(

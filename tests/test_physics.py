@@ -125,6 +125,17 @@ def test_a_bowl_is_pinched_square_across_one_wall_panel_and_held(world):
     do(world, ("place", "table"))
 
 
+def test_place_into_the_trash_can_lets_go_above_its_rim(world):
+    """The floor inside the 0.5 m bin is out of the arm's reach; the bread is let go over the rim
+    and counts once it rests inside."""
+    from sim import state as st
+
+    world.reset(world.spec_path)
+    do(world, ("goto", "counter"), ("pickup", "bread"), ("goto", "trash_can"), ("place", "trash_can"))
+    assert world.held is None and st.location_of(world, "bread")[1] == "trash_can"
+    assert not world.d.eq_active.any()
+
+
 def test_reach_plans_roll_the_real_base_only_up_to_the_fixture(world):
     """The IK may roll the base along its heading; in physics only as far as the base's real
     footprint box stays out of the fixture in front (the clearance circle allows more)."""

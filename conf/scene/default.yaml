@@ -92,6 +92,9 @@ physics:
     retract: 0.1          # m up after letting go
     rest_steps: 10        # control steps before judging where it rests
     rest_tolerance: 0.06  # m between the resting pose and the chosen spot
+    drop_into: [trash_can]  # open bins: let go above the rim (the spot on the floor inside is out of
+                          # the arm's reach); a success is the object coming to rest inside
+    drop_height: 0.05     # m between the rim and the held object's bottom when it is let go
   articulation:           # open / close / lever: grasp the handle, follow its path
     waypoints: 8          # handle poses along the arc or line
     depth: 0.008          # m the grip point sits behind the handle site
@@ -176,7 +179,8 @@ park: [0.0, 0.0, -5.0]     # where unused pool objects wait (below the floor, co
 # Procedural object sizes (metres): radius r, height h, wall t.
 objects:
   mug: {r: 0.04, h: 0.09, t: 0.006}
-  cup: {r: 0.05, h: 0.10, t: 0.005, scale_step: 0.3}  # cup_2 is 30% larger, so it can cover cup
+  cup: {r: 0.05, h: 0.10, t: 0.005, foot_r: 0.025, foot_h: 0.02, scale_step: 0.3}  # cup_2 is 30% larger, so it
+                             # can cover cup; the foot (on top: the cup is upside down) is what a gripper takes
   bowl: {r: 0.075, h: 0.06, t: 0.006}
   plate: {r: 0.1, h: 0.012}
   apple: {r: 0.035}
