@@ -290,11 +290,31 @@ class PhysicsMotion(Motion):
         self.observer: Callable[[World], None] | None = None
         self._grip = -1.0  # gripper command: -1 open, +1 close
         self._moving: int | None = None  # qpos address of a detent joint the hand is moving now
+        self._entry_point: np.ndarray | None = None  # the grasp's way in under an overhang (None: from above)
 
     # -- plumbing ----------------------------------------------------------------------------
     @staticmethod
     def pc(world: World) -> dict[str, Any]:
         return world.cfg["physics"]
+
+    def reset(self, world: World) -> None:
+        """After ``World.reset`` (robot in the carry pose, nothing held): the controllers' goals are
+        set to the robot as it is now, and nothing of the last episode is kept (held orientation,
+        weld, gripper command, posture, torso goal). Before, the torso controller still drove to the
+        height the last episode left it at, and a shelf grasp that works in a fresh world failed
+        in the next episode of the same world (missions run one world, reset per mission)."""
+        world._physics_hold_R = None
+        world._physics_weld = None
+        self._grip = -1.0
+        self._moving = None
+        self._entry_point = None
+        for k in ("_torso_goal", "_roll_goal"):
+            self.__dict__.pop(k, None)
+        if world.fidelity != "physics":
+            return
+        ctx = self._ctx(world)
+        self._posture(world, None)
+        ctx["robot"].composite_controller.reset()
 
     def _ctx(self, world: World) -> dict[str, Any]:
         if world.fidelity != "physics":
@@ -857,6 +877,27 @@ class PhysicsMotion(Motion):
         a = yaw + step * k
         return np.array([math.cos(a), math.sin(a), 0.0])
 
+    def _front_entry(self, world: World, obj: str, point: np.ndarray) -> np.ndarray | None:
+        """For an object under an overhang (a shelf level; inside a cabinet or fridge: ``grasp.front_entry``):
+        ``point`` moved out in front of the fixture at its own height, where the hand goes first and
+        comes back to. A joint path straight from the carry pose swept the hand through the shelf's
+        top board (link 7 on ``shelf_main``: the arm stopped 0.9 rad off its posture)."""
+        loc = st.location_of(world, obj)
+        if loc is None or loc[1] not in self.pc(world)["grasp"].get("front_entry", []):
+            return None
+        reg = st.fixture_region(world, loc[1])
+        if reg is None:
+            return None
+        local = reg.local(point)
+        return reg.to_world(np.array([reg.half[0] + self.pc(world)["place"]["entry_out"], local[1], local[2]]))
+
+    def _back_out(self, world: World, entry: np.ndarray | None, R: np.ndarray) -> None:
+        """From under the overhang back out to the entry's spot in front, at the hand's height now."""
+        if entry is None:
+            return
+        g, _ = self._grip_pose(world)
+        self.move_grip(world, np.array([entry[0], entry[1], g[2]]), R)
+
     def _align(self, world: World, u: np.ndarray) -> np.ndarray:
         """``down_grip(u)`` or ``down_grip(-u)``, whichever is nearer the gripper's yaw now."""
         _, R = self._grip_pose(world)
@@ -930,6 +971,7 @@ class PhysicsMotion(Motion):
                     raise
                 # the retry cannot be planned from here (the slip moved it, or the arm is where the
                 # first try left it): back to the carry pose and report the slip
+                self._back_out(world, self._entry_point, self._grip_pose(world)[1])
                 self.go_carry(world, home)
                 raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)") from None
             if joint is not None:
@@ -938,6 +980,7 @@ class PhysicsMotion(Motion):
             g, _ = self._grip_pose(world)
             self.move_grip(world, g + np.array([0.0, 0.0, gc["pre_height"]]), R)
         else:
+            self._back_out(world, self._entry_point, R)
             self.go_carry(world, home)
             raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)")
         self._weld(world, body)  # weld assist: only after the two-finger hold lifted it
@@ -945,6 +988,7 @@ class PhysicsMotion(Motion):
         bp, bR = self._base_frame(world)
         world._physics_hold_R = bR.T @ R
         self._lift(world, gc["lift"], R, obj, joint)
+        self._back_out(world, self._entry_point, R)
         self.go_carry(world, home)
         if st.is_holding(world) is None:
             self._unweld(world)
@@ -963,6 +1007,9 @@ class PhysicsMotion(Motion):
         self._posture(world, q_arm)
         self._torso_goal, self._roll_goal = torso, roll
         z0 = float(st.object_pos(world, obj)[2])
+        self._entry_point = self._front_entry(world, obj, pre)
+        if self._entry_point is not None:  # in front of the overhang first, then in under it
+            self._joint_reach(world, self._entry_point, DOWN, f"in front of the {obj}", fingers=R[:, 0])
         if gc.get("joint_pre", False):
             # over the object along a joint-space path to the IK posture (the OSC from the tucked carry
             # pose stalls short of far or low spots)

@@ -90,6 +90,9 @@ class Motion(ABC):
     and leaves the world as it was.
     """
 
+    def reset(self, world: World) -> None:  # noqa: B027  (a hook: most backends keep no state)
+        """The world was just reset to a scene: forget what the last episode left behind."""
+
     @abstractmethod
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None: ...
 

@@ -304,6 +304,8 @@ class World:
         self.set_gripper(closed=False)
         self.carry_arm()
         mujoco.mj_forward(m, d)
+        for motion in {id(s.motion): s.motion for s in self.skills.values()}.values():
+            motion.reset(self)
         # movables: park all, then place the scene's in support order
         self.active: set[str] = set()
         park = np.array(self.cfg["park"], dtype=float)

@@ -136,6 +136,27 @@ def test_place_into_the_trash_can_lets_go_above_its_rim(world):
     assert not world.d.eq_active.any()
 
 
+def test_a_shelf_grasp_in_a_later_episode_comes_in_from_the_front(world):
+    """Missions reset one world per mission. After an earlier episode the controllers' goals are
+    those of the robot as reset (the torso no longer drives to where the last episode left it),
+    and a grasp under the shelf's top board goes in front of the shelf first: a joint path
+    straight from the carry pose swept the hand through that board and the bowl was never reached."""
+    from sim.scene import SceneSpec
+
+    world.reset(world.spec_path)
+    do(world, ("goto", "counter"), ("pickup", "bread"), ("goto", "table"), ("place", "table"))
+    spec = SceneSpec.load(world.spec_path)
+    for o in spec.objects:
+        if o.id == "bowl":
+            o.on = "shelf"
+    world.reset(spec)
+    motion = world.skills["goto"].motion
+    torso = world.env.robots[0].part_controllers["torso"]
+    assert abs(float(np.ravel(torso.goal_qpos)[0]) - motion._torso(world)) < 1e-3  # nothing left of the last episode
+    do(world, ("goto", "bowl"), ("pickup", "bowl"))
+    assert world.held == "bowl" and motion._entry_point is not None
+
+
 def test_reach_plans_roll_the_real_base_only_up_to_the_fixture(world):
     """The IK may roll the base along its heading; in physics only as far as the base's real
     footprint box stays out of the fixture in front (the clearance circle allows more)."""

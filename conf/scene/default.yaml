@@ -79,6 +79,7 @@ physics:
     min_opening: 0.004    # m: fingers closer than this have missed (nothing between them)
     close_steps: 12       # control steps closing / opening the gripper
     squeeze: 0.015        # m past the closed stop the closing fingers are driven to (grip force)
+    front_entry: [shelf, cabinet, fridge]  # objects under an overhang: the hand comes in from the front
     joint_pre: true       # reach the pre-grasp pose along a joint-space path
     joint_descent: true   # ... and descend onto the grasp point and lift along one too (not rings: the OSC descends)
     probe_lift: 0.03      # m lifted on friction alone before the weld assist engages
