@@ -27,7 +27,9 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   the model's gravity/Coriolis torques written to the arm's torque actuators.
 - **pickup** (``grasp``): top-down over the object's centre across its narrow side (or across
   the flat wall panel nearest the robot for rings: mugs, bowls, tape; an upside-down cup across
-  the foot on its top), closing fingers squeeze past their stop (``grasp.squeeze``), pre-grasp above (reached along a
+  the foot on its top), closing fingers squeeze past their stop (``grasp.squeeze``); under an
+  overhang (a shelf level, a cabinet, the fridge: ``grasp.front_entry``) the hand goes in front of
+  the fixture first and backs out there after; pre-grasp above (reached along a
   joint-space path to its IK posture, ``grasp.joint_pre``), the OSC's straight descent, close,
   then a probe lift *without any assist*. Success needs contacts of both finger pads with the
   object, fingers stopped by it (not fully closed) and the object risen with the hand; otherwise
@@ -55,7 +57,9 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   taken over the target and held; the skill changes device state only if the object got there
   (distance read from MuJoCo), else ``TargetOutOfRange``.
 
-``World.settle`` in this fidelity runs control steps holding the robot where it is. The motions
+``World.settle`` in this fidelity runs control steps holding the robot where it is;
+``World.reset`` calls :meth:`PhysicsMotion.reset` (the controllers' goals set to the robot as reset,
+nothing of the last episode kept). The motions
 refuse a world in another fidelity (``UnsupportedAction``). Every number lives in
 ``conf/scene/default.yaml`` under ``physics``. ``PhysicsMotion.steps`` counts control steps;
 ``PhysicsMotion.observer(world)`` (if set) is called after each one (videos).
