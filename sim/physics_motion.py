@@ -760,6 +760,21 @@ class PhysicsMotion(Motion):
             world.d.eq_active[eq] = 0
         world._physics_weld = None
 
+    def _still_held(self, world: World, message: str) -> None:
+        """``ObjectNotPickedUp`` with ``message`` (the assist off, the hand empty) when the held
+        object is no longer in the hand."""
+        if st.is_holding(world) is None:
+            self._unweld(world)
+            world.held = None
+            raise Failure("ObjectNotPickedUp", message)
+
+    def _open_hand(self, world: World) -> None:
+        """Let go of the held object: the assist off, the gripper open, nothing held."""
+        self._unweld(world)
+        self._gripper(world, close=False)
+        world.held = None
+        world._physics_hold_R = None
+
     # -- Motion: base ------------------------------------------------------------------------
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
         self._drive(world, pose)
@@ -890,8 +905,10 @@ class PhysicsMotion(Motion):
         if loc is None or loc[1] not in self.pc(world)["grasp"].get("front_entry", []):
             return None
         reg = st.fixture_region(world, loc[1])
-        if reg is None:
-            return None
+        return None if reg is None else self._in_front(world, reg, point)
+
+    def _in_front(self, world: World, reg: st.Region, point: np.ndarray) -> np.ndarray:
+        """``point`` moved out to ``place.entry_out`` in front of the region's open face, at its height."""
         local = reg.local(point)
         return reg.to_world(np.array([reg.half[0] + self.pc(world)["place"]["entry_out"], local[1], local[2]]))
 
@@ -994,10 +1011,7 @@ class PhysicsMotion(Motion):
         self._lift(world, gc["lift"], R, obj, joint)
         self._back_out(world, self._entry_point, R)
         self.go_carry(world, home)
-        if st.is_holding(world) is None:
-            self._unweld(world)
-            world.held = None
-            raise Failure("ObjectNotPickedUp", f"the {obj} {SLIPPED} out on the way up")
+        self._still_held(world, f"the {obj} {SLIPPED} out on the way up")
 
     def _grasp_once(self, world: World, obj: str, body: int) -> tuple[np.ndarray, bool | None]:
         """One try: over the object, down, close, probe lift. (grip R, whether joint paths were used),
@@ -1059,9 +1073,7 @@ class PhysicsMotion(Motion):
         for name in st.CONTAINERS:
             reg = st.fixture_region(world, name)
             if reg is not None and name in world.env.fixtures and reg.contains(pos, margin=0.02):
-                loc = reg.local(pos)
-                out = reg.to_world(np.array([reg.half[0] + self.pc(world)["place"]["entry_out"], loc[1], loc[2]]))
-                return out + (pos - pos)  # same height as the spot
+                return self._in_front(world, reg, pos)
         return None
 
     def _drop(self, world: World, obj: str, pos: np.ndarray) -> tuple[str, np.ndarray] | None:
@@ -1111,17 +1123,11 @@ class PhysicsMotion(Motion):
         else:
             self.move_grip(world, above + np.array([0.0, 0.0, pc["clearance"]]), R, torso=torso, roll=roll)
             self.move_grip(world, above, R, torso=torso, speed=pc["speed"])
-        if st.is_holding(world) is None:
-            self._unweld(world)
-            world.held = None
-            raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way to the spot")
+        self._still_held(world, f"the {obj} was lost on the way to the spot")
         self.move_grip(
             world, goal, R, torso=torso, speed=pc["speed"], stop=lambda: self._touches(world, {body}), tol=0.005
         )
-        self._unweld(world)
-        self._gripper(world, close=False)
-        world.held = None
-        world._physics_hold_R = None
+        self._open_hand(world)
         g, _ = self._grip_pose(world)
         if entry is not None:
             self.move_grip(world, g + np.array([0.0, 0.0, 0.02]), R, torso=torso)
@@ -1151,14 +1157,8 @@ class PhysicsMotion(Motion):
         self._posture(world, q_arm)
         self.move_grip(world, goal + np.array([0.0, 0.0, pc["clearance"]]), R, torso=torso, roll=roll)
         self.move_grip(world, goal, R, torso=torso, speed=pc["speed"])
-        if st.is_holding(world) is None:
-            self._unweld(world)
-            world.held = None
-            raise Failure("ObjectNotPickedUp", f"the {obj} was lost on the way to the {bin_name}")
-        self._unweld(world)
-        self._gripper(world, close=False)
-        world.held = None
-        world._physics_hold_R = None
+        self._still_held(world, f"the {obj} was lost on the way to the {bin_name}")
+        self._open_hand(world)
         g, _ = self._grip_pose(world)
         self.move_grip(world, g + np.array([0.0, 0.0, pc["retract"]]), R, torso=torso)
         self.go_carry(world, home)
