@@ -34,6 +34,7 @@ import numpy as np  # noqa: E402
 
 from sim import state as st  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
+from sim.scene import load_scene_config, override_config  # noqa: E402
 from sim.world import World  # noqa: E402
 
 LIQUID = ("mug", "cup", "bowl")  # fill, clean and pour need one of these held
@@ -96,10 +97,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", type=int, default=10)
     ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument(
+        "--set", nargs="+", default=[], metavar="KEY=VALUE", help="scene config overrides (physics.control_every=2)"
+    )
     args = ap.parse_args()
+    try:
+        cfg = override_config(load_scene_config(), args.set)
+    except ValueError as e:
+        ap.error(str(e))
     t0 = time.perf_counter()
-    phys = World(args.first_seed, fidelity="physics")
-    fast = World(args.first_seed, fidelity="fast")
+    phys = World(args.first_seed, fidelity="physics", config=cfg)
+    fast = World(args.first_seed, fidelity="fast", config=cfg)
     tried, ok, secs, steps, fast_secs = Counter(), Counter(), defaultdict(list), defaultdict(list), defaultdict(list)
     possible, ok_possible, same = Counter(), Counter(), Counter()
     modes: dict[str, Counter] = defaultdict(Counter)

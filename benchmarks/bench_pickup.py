@@ -27,6 +27,7 @@ from bench_physics import on_open_surfaces  # noqa: E402
 
 from sim import state as st  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
+from sim.scene import load_scene_config, override_config  # noqa: E402
 from sim.world import World  # noqa: E402
 
 
@@ -36,8 +37,15 @@ def main() -> None:
     ap.add_argument("--scenes", type=int, default=6)
     ap.add_argument("--per-scene", type=int, default=3)
     ap.add_argument("--only", nargs="+", metavar="CLASS", help="only objects of these classes (e.g. the rings)")
+    ap.add_argument(
+        "--set", nargs="+", default=[], metavar="KEY=VALUE", help="scene config overrides (physics.control_every=2)"
+    )
     args = ap.parse_args()
-    world = World(args.first_seed, fidelity="physics")
+    try:
+        cfg = override_config(load_scene_config(), args.set)
+    except ValueError as e:
+        ap.error(str(e))
+    world = World(args.first_seed, fidelity="physics", config=cfg)
     tally: dict[str, list[int]] = defaultdict(lambda: [0, 0])
     t_all = time.perf_counter()
     for seed in range(args.first_seed, args.first_seed + args.scenes):

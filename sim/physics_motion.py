@@ -429,12 +429,14 @@ class PhysicsMotion(Motion):
         m, d = world.m, world.d
         detents = [(q, ctx["dof_of"][q], v) for q, v in world.joint_targets.items() if q != self._moving]
         lite = world.env.lite_physics
+        every = max(1, int(self.pc(world).get("control_every", 1)))
         for i in range(ctx["substeps"]):
             if lite:
                 mujoco.mj_step1(m, d)
             else:
                 mujoco.mj_forward(m, d)
-            robot.control(a, policy_step=i == 0)
+            if i % every == 0:  # the controllers' torques held for ``every`` substeps (zero-order hold)
+                robot.control(a, policy_step=i == 0)
             if arm_q is not None:
                 jc = self.pc(world)["arm"]
                 q, qd = d.qpos[world._arm_qadr], d.qvel[ctx["arm_dadr"]]

@@ -50,6 +50,26 @@ def load_scene_config(path: str | Path | None = None) -> dict[str, Any]:
     return copy.deepcopy(_load(str(path or DEFAULT_CONFIG)))
 
 
+def override_config(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """``cfg`` with ``key.sub=value`` overrides (values parsed as YAML); a key the config lacks is an error."""
+    import yaml
+
+    for o in overrides:
+        key, sep, value = o.partition("=")
+        parts = key.split(".")
+        node = cfg
+        for k in parts[:-1]:
+            node = node.get(k) if isinstance(node, dict) else None
+            if not isinstance(node, dict):
+                break
+        if not sep or not isinstance(node, dict) or parts[-1] not in node:
+            raise SceneError(
+                f"override {o!r}: no such key in the scene config (conf/scene/default.yaml); use key.sub=value"
+            )
+        node[parts[-1]] = yaml.safe_load(value)
+    return cfg
+
+
 @dataclass
 class FixtureSpec:
     slot: int | None = None  # index into conf ``slots``

@@ -532,7 +532,16 @@ def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_p
     res = run_cli([*args, "--resume", "--fidelity", "physics"], ROOT)  # not the run the checkpoint is from
     assert res.returncode == 2 and "fidelity" in res.stderr.strip().splitlines()[-1]
     assert partial.is_file()
-    res = run_cli([*args, "--resume", "--limit", "3"], ROOT)
+    # another suite under the same name is not the run either; the same suite under another path is
+    # (a checkpoint kept in the repository resumes from a new checkout)
+    other = tmp_path / "other" / "suite.jsonl"
+    other.parent.mkdir()
+    other.write_text("".join(x + "\n" for x in suite.read_text().splitlines()[1:]))
+    moved = [str(other) if a == str(suite) else a for a in args]
+    res = run_cli([*moved, "--resume"], ROOT)
+    assert res.returncode == 2 and "suite_sha256" in res.stderr.strip().splitlines()[-1]
+    other.write_text(suite.read_text())
+    res = run_cli([*moved, "--resume", "--limit", "3"], ROOT)
     assert res.returncode == 0, res.stderr[-2000:]
     results = [json.loads(x) for x in (out / "missions.jsonl").read_text().splitlines()]
     assert [r["id"] for r in results] == [r["id"] for r in read_suite(suite)[:3]]

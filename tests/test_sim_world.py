@@ -258,6 +258,17 @@ def test_overlapping_placements_fail_clearly(world):
     world.reset(world.spec_path)
 
 
+def test_scene_config_overrides_are_checked():
+    from sim.scene import load_scene_config, override_config
+
+    cfg = override_config(load_scene_config(), ["physics.control_every=2", "physics.base.kp=1.5"])
+    assert cfg["physics"]["control_every"] == 2 and cfg["physics"]["base"]["kp"] == 1.5
+    for bad in ("physics.control_evry=2", "physics.base.kp", "nope.kp=1"):
+        with pytest.raises(SceneError, match="no such key") as e:
+            override_config(load_scene_config(), [bad])
+        assert "\n" not in str(e.value)
+
+
 def test_spec_round_trips(tmp_path):
     spec = sample_scene(3)
     for name in ("s.yaml", "s.json"):

@@ -320,7 +320,8 @@ class Checkpoint:
 
     Every result is appended (and flushed to disk) to ``.<out>.partial.jsonl`` as soon as its mission
     ends; the first line says what run it belongs to (the suite's path and content hash, backend,
-    fidelity, vision weights, exploration). ``--resume`` takes the finished missions from it and runs
+    fidelity, vision weights, exploration; the suite's path is recorded but only its hash must match, so a
+    checkpoint kept in the repository resumes from another checkout). ``--resume`` takes the finished missions from it and runs
     only the rest; the file is removed once the output directory is written.
     """
 
@@ -354,7 +355,8 @@ class Checkpoint:
         if not rows or not isinstance(rows[0], dict) or "run" not in rows[0]:
             raise SuiteError(f"{self.path}: not a mission checkpoint; delete it to start over")
         have = rows[0]["run"]
-        differ = sorted(k for k in set(have) | set(self.run) if have.get(k) != self.run.get(k))
+        # the suite is known by its content: the same file under another path (a new checkout) still resumes
+        differ = sorted(k for k in set(have) | set(self.run) if k != "suite" and have.get(k) != self.run.get(k))
         if differ:
             k = differ[0]
             raise SuiteError(

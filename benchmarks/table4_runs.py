@@ -1,0 +1,231 @@
+"""Table 4 at scale, run type by type and resumable across sessions, with its results kept in the repository.
+
+    python benchmarks/table4_runs.py run --out benchmarks/results/physics_oracle --fidelity physics \\
+        [--backend oracle] [--vision-dir DIR] [--types pickup_deliver ...] [--per-type 30] [--seed 5000]
+    python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...]
+
+``run`` generates the suite (``beast missions --make-suite``: the same seeds give the same file, so it
+is not kept; the checkpoint's content hash catches a suite that changed) and runs it one mission
+type at a time with ``beast missions --resume``: each type's finished missions are appended to
+``OUT/.<type>.partial.jsonl`` as they end, and a complete type is written to ``OUT/<type>/``
+(summary.json, missions.jsonl, table4.md). A type that is complete is skipped, a partial one goes on
+where it stopped. A physics mission takes 85-110 s on one core, so 30 missions of 12 types are about
+10 h: commit OUT now and then, and a later session (a new machine, a new checkout) goes on from it.
+``OUT/run.json`` holds the settings (another backend, fidelity or suite into the same OUT is refused);
+``OUT/runs.jsonl`` says which commit and which runtime bundle ran which missions, so a table that
+mixes commits says so.
+
+``table`` prints per type how many missions have run, how many succeeded, the mean wall time, and
+the failed steps by status, for one or more OUT directories side by side with the paper's numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import hashlib
+import json
+import os
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import yaml  # noqa: E402
+
+from runtime.agent.missions import MISSION_TYPES, PAPER_NAMES, read_suite, write_suite  # noqa: E402
+
+PAPER_TABLE4 = ROOT / "conf" / "reference" / "paper_table4.yaml"
+
+
+def finished(out: Path, mtype: str) -> tuple[list[dict[str, Any]], bool]:
+    """The missions of ``mtype`` that have run under ``out``, and whether the type is complete."""
+    done = out / mtype / "missions.jsonl"
+    if done.is_file():
+        return [json.loads(x) for x in done.read_text().splitlines() if x.strip()], True
+    part = out / f".{mtype}.partial.jsonl"
+    if not part.is_file():
+        return [], False
+    rows = []
+    for line in part.read_text().splitlines()[1:]:
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:  # a torn last line: that mission runs again on resume
+            break
+    return rows, False
+
+
+def _git(*args: str) -> str:
+    r = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
+    return r.stdout.strip() if r.returncode == 0 else "unknown"
+
+
+def bundle_id(bundle: Path) -> str:
+    """A short content hash of the runtime bundle (a retrained predictor is another bundle)."""
+    h = hashlib.sha256()
+    for f in sorted(p for p in bundle.rglob("*") if p.is_file() and "vision" not in p.relative_to(bundle).parts):
+        h.update(str(f.relative_to(bundle)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def suites(out: Path, per_type: int, seed: int) -> Path:
+    """OUT/suites/<type>.jsonl, split from one generated suite (the seeds depend on every type's place)."""
+    from runtime.agent.missions import make_suite
+    from sim.world import World
+
+    sdir = out / "suites"
+    if all((sdir / f"{t}.jsonl").is_file() for t in MISSION_TYPES):
+        return sdir
+    print(f"table4_runs: generating the suite ({per_type} per type, seeds from {seed})", file=sys.stderr)
+    rows = make_suite(World(0), per_type, seed=seed, progress=lambda m: print(f"  {m}", file=sys.stderr))
+    for t in MISSION_TYPES:
+        write_suite([r for r in rows if r["type"] == t], sdir / f"{t}.jsonl")
+    (sdir / ".gitignore").write_text("*\n")  # regenerated on demand; the checkpoints hold their hashes
+    return sdir
+
+
+def run(args: argparse.Namespace) -> int:
+    from runtime.cli import main as beast
+
+    out = Path(args.out)
+    bundle = Path(args.bundle)
+    if not bundle.is_dir():
+        print(
+            f"table4_runs: error: no runtime bundle at {bundle}; run `beast-pipeline` (make demo) first",
+            file=sys.stderr,
+        )
+        return 2
+    types = args.types or list(MISSION_TYPES)
+    bad = [t for t in types if t not in MISSION_TYPES]
+    if bad:
+        print(
+            f"table4_runs: error: unknown mission type {bad[0]!r}; choose from {', '.join(MISSION_TYPES)}",
+            file=sys.stderr,
+        )
+        return 2
+    settings = {"backend": args.backend, "fidelity": args.fidelity, "per_type": args.per_type, "seed": args.seed}
+    settings["vision"] = Path(args.vision_dir).name if args.vision_dir else None
+    have = json.loads((out / "run.json").read_text()) if (out / "run.json").is_file() else None
+    if have is not None and have != settings:
+        k = sorted(k for k in settings if have.get(k) != settings[k])[0]
+        print(
+            f"table4_runs: error: {out} holds a run with {k}={have.get(k)!r}, not {settings[k]!r}; "
+            "use another --out, or the same settings",
+            file=sys.stderr,
+        )
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "run.json").write_text(json.dumps(settings, indent=1) + "\n")
+    sdir = suites(out, args.per_type, args.seed)
+    for t in types:
+        rows, complete = finished(out, t)
+        if complete:
+            print(f"table4_runs: {t} is complete ({len(rows)} missions); skipped", file=sys.stderr)
+            continue
+        n = len(read_suite(sdir / f"{t}.jsonl"))
+        log = {
+            "type": t,
+            "started": datetime.datetime.now().isoformat(timespec="seconds"),
+            "missions_before": len(rows),
+            "of": n,
+            "commit": _git("rev-parse", "--short", "HEAD"),
+            "dirty": bool(_git("status", "--porcelain", "--untracked-files=no")),
+            "bundle": bundle_id(bundle),
+        }
+        with (out / "runs.jsonl").open("a") as fh:
+            fh.write(json.dumps(log) + "\n")
+        argv = ["missions", "--file", str(sdir / f"{t}.jsonl"), "--out", str(out / t), "--resume"]
+        argv += ["--backend", args.backend, "--fidelity", args.fidelity, "--bundle", str(bundle)]
+        if args.vision_dir:
+            argv += ["--vision-dir", args.vision_dir]
+        print(f"table4_runs: {t}: {len(rows)} of {n} missions done, running the rest", file=sys.stderr)
+        try:
+            beast(argv)
+        except SystemExit as e:  # the CLI exits; 0 is a finished type, anything else stops the run
+            if e.code not in (0, None):
+                return int(e.code) if isinstance(e.code, int) else 2
+    return 0
+
+
+def table(args: argparse.Namespace) -> int:
+    outs = [Path(o) for o in args.out]
+    missing = [o for o in outs if not o.is_dir()]
+    if missing:
+        print(
+            f"table4_runs: error: {missing[0]} does not exist; run `table4_runs.py run --out {missing[0]}` first",
+            file=sys.stderr,
+        )
+        return 2
+    paper = yaml.safe_load(PAPER_TABLE4.read_text()) if PAPER_TABLE4.is_file() else {}
+    head = "| Mission type | " + " | ".join(o.name for o in outs) + " | BEAST (paper) | VL w/ QA (paper) |"
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    totals = [[0, 0, 0.0] for _ in outs]
+    fails: list[Counter] = [Counter() for _ in outs]
+    for t in MISSION_TYPES:
+        cells = []
+        for i, o in enumerate(outs):
+            rows, complete = finished(o, t)
+            if not rows:
+                cells.append("-")
+                continue
+            ok = sum(r["success"] for r in rows)
+            totals[i][0] += ok
+            totals[i][1] += len(rows)
+            totals[i][2] += sum(r["seconds"] for r in rows)
+            for r in rows:
+                if not r["success"]:
+                    for turn in r.get("transcript", []):
+                        for step in turn.get("steps", []):
+                            if step.get("status") not in (None, "Success"):
+                                fails[i][f"{step.get('action', '?')} {step['status']}"] += 1
+            cells.append(f"{100 * ok / len(rows):.1f} ({ok}/{len(rows)}){'' if complete else ', running'}")
+        p = (paper.get("by_type") or {}).get(PAPER_NAMES[t] or "", {})
+        lines.append(f"| {t} | " + " | ".join(cells) + f" | {p.get('beast', '-')} | {p.get('vl_qa', '-')} |")
+    cells = [f"**{100 * ok / n:.1f}** ({ok}/{n})" if n else "-" for ok, n, _ in totals]
+    lines.append(
+        f"| Overall | {' | '.join(cells)} | {paper.get('beast', '-')} | {paper.get('arena_vl_baseline', '-')} |"
+    )
+    print("\n".join(lines))
+    for o, (_ok, n, secs), f in zip(outs, totals, fails, strict=True):
+        if n:
+            print(f"\n{o.name}: {n} missions, {secs / n:.1f} s per mission")
+            runs = (
+                [json.loads(x) for x in (o / "runs.jsonl").read_text().splitlines()]
+                if (o / "runs.jsonl").is_file()
+                else []
+            )
+            commits = sorted({f"{r['commit']}{'+dirty' if r['dirty'] else ''} (bundle {r['bundle']})" for r in runs})
+            if commits:
+                print(f"  ran at: {', '.join(commits)}")
+            if f:
+                print("  failed steps in failed missions: " + ", ".join(f"{k} x{v}" for k, v in f.most_common(8)))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run (or go on with) the suite, type by type")
+    r.add_argument("--out", required=True, help="results directory (commit it to keep the results)")
+    r.add_argument("--backend", choices=["oracle", "maskrcnn"], default="oracle")
+    r.add_argument("--fidelity", choices=["fast", "physics"], default="physics")
+    r.add_argument("--vision-dir", help="maskrcnn weights")
+    r.add_argument("--bundle", default=str(ROOT / "artifacts" / "runtime"), help="runtime bundle")
+    r.add_argument("--types", nargs="+", help="mission types, in this order (default: all)")
+    r.add_argument("--per-type", type=int, default=30)
+    r.add_argument("--seed", type=int, default=5000)
+    t = sub.add_parser("table", help="print what has run so far")
+    t.add_argument("--out", nargs="+", required=True, help="results directories, one column each")
+    args = ap.parse_args(argv)
+    return run(args) if args.cmd == "run" else table(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
