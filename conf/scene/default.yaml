@@ -38,8 +38,9 @@ physics:
   settle_steps: 60        # mj_step substeps after each skill
   control_freq: 20
   # substeps per update of the robot's controllers (their torques held in between); 1 is robosuite's
-  # env.step (an update every 2 ms substep); the controllers' Python is two thirds of a physics step
-  control_every: 1
+  # env.step (an update every 2 ms substep). The controllers' Python is two thirds of a physics step:
+  # 3 (167 Hz) makes the skills about 20% faster at the same success (docs/BENCHMARKS.md)
+  control_every: 3
   # physics fidelity (sim.physics_motion): the robot's own controllers step physics
   base:                   # mobile base, velocity controller
     kp: 2.0               # 1/s, base-frame position error -> velocity
