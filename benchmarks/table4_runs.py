@@ -40,6 +40,7 @@ sys.path.insert(0, str(ROOT))
 import yaml  # noqa: E402
 
 from runtime.agent.missions import MISSION_TYPES, PAPER_NAMES, read_suite, write_suite  # noqa: E402
+from sim.skills import OK  # noqa: E402
 
 PAPER_TABLE4 = ROOT / "conf" / "reference" / "paper_table4.yaml"
 
@@ -124,8 +125,20 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "run.json").write_text(json.dumps(settings, indent=1) + "\n")
     sdir = suites(out, args.per_type, args.seed)
+    logged = (
+        [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines()] if (out / "runs.jsonl").is_file() else []
+    )
     for t in types:
         rows, complete = finished(out, t)
+        sha = hashlib.sha256((sdir / f"{t}.jsonl").read_bytes()).hexdigest()
+        ran = {r.get("suite_sha256") for r in logged if r["type"] == t} - {None}
+        if ran and ran != {sha}:  # the world or the mission sampler changed since: these are other missions
+            print(
+                f"table4_runs: error: the {t} missions in {out} are from another suite than the one generated now "
+                "(the scene or mission sampler changed); run into a new --out",
+                file=sys.stderr,
+            )
+            return 2
         if complete:
             print(f"table4_runs: {t} is complete ({len(rows)} missions); skipped", file=sys.stderr)
             continue
@@ -138,6 +151,7 @@ def run(args: argparse.Namespace) -> int:
             "commit": _git("rev-parse", "--short", "HEAD"),
             "dirty": bool(_git("status", "--porcelain", "--untracked-files=no")),
             "bundle": bundle_id(bundle),
+            "suite_sha256": sha,
         }
         with (out / "runs.jsonl").open("a") as fh:
             fh.write(json.dumps(log) + "\n")
@@ -183,7 +197,7 @@ def table(args: argparse.Namespace) -> int:
                 if not r["success"]:
                     for turn in r.get("transcript", []):
                         for step in turn.get("steps", []):
-                            if step.get("status") not in (None, "Success"):
+                            if step.get("status") not in (None, OK):
                                 fails[i][f"{step.get('action', '?')} {step['status']}"] += 1
             cells.append(f"{100 * ok / len(rows):.1f} ({ok}/{len(rows)}){'' if complete else ', running'}")
         p = (paper.get("by_type") or {}).get(PAPER_NAMES[t] or "", {})
@@ -206,6 +220,19 @@ def table(args: argparse.Namespace) -> int:
                 print(f"  ran at: {', '.join(commits)}")
             if f:
                 print("  failed steps in failed missions: " + ", ".join(f"{k} x{v}" for k, v in f.most_common(8)))
+    if args.failures:
+        for o in outs:
+            print(f"\n## {o.name}: failed missions\n")
+            for t in MISSION_TYPES:
+                for r in finished(o, t)[0]:
+                    if not r["success"]:
+                        print(f"- {r['id']} ({r['seconds']:.0f} s; unmet {r['unmet']}):")
+                        for turn in r.get("transcript", []):
+                            bad = [s for s in turn.get("steps", []) if s.get("status") not in (None, OK)]
+                            for s in bad:
+                                print(
+                                    f'  - "{turn["utterance"]}": {s["action"]} {s["target"]}: {s["status"]} {s.get("message", "")}'
+                                )
     return 0
 
 
@@ -223,6 +250,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--seed", type=int, default=5000)
     t = sub.add_parser("table", help="print what has run so far")
     t.add_argument("--out", nargs="+", required=True, help="results directories, one column each")
+    t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")
     args = ap.parse_args(argv)
     return run(args) if args.cmd == "run" else table(args)
 
