@@ -348,6 +348,9 @@ class PhysicsMotion(Motion):
                 int(m.geom_bodyid[g]) for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith("gripper0_")
             },
         }
+        ctx["robot_bodies"] = {
+            b for b in range(m.nbody) if m.body(b).name.startswith(("robot0_", "gripper0_", "mobilebase0"))
+        }
         ctx["carry"] = self._carry_pose(world)
         ctx["arm_dadr"] = np.array([m.jnt_dofadr[m.joint(f"robot0_joint{i}").id] for i in range(1, 8)])
         ctx["arm_act"] = np.array([m.actuator(f"robot0_torq_j{i}").id for i in range(1, 8)])
@@ -781,9 +784,34 @@ class PhysicsMotion(Motion):
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
         self._drive(world, pose)
 
+    def _base_bodies(self, world: World) -> set[int]:
+        m = world.m
+        return {world._base_bid, *[b for b in range(m.nbody) if m.body(b).name.startswith("mobilebase0")]}
+
+    def _away_from_contact(self, world: World, bodies: set[int]) -> np.ndarray | None:
+        """The horizontal unit vector away from what the base is pressed against (None: it touches nothing)."""
+        m, d = world.m, world.d
+        push = np.zeros(2)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+            n = np.asarray(c.frame[:2], dtype=float)  # normal from geom1 to geom2
+            if self._root_in(m, b1, bodies) and not self._root_in(m, b2, bodies):
+                push -= n
+            elif self._root_in(m, b2, bodies) and not self._root_in(m, b1, bodies):
+                push += n
+        nrm = float(np.linalg.norm(push))
+        return None if nrm < 1e-6 else push / nrm
+
     def _drive(self, world: World, pose: tuple[float, float, float], strict: bool = True, plan: bool = True) -> None:
         self._ctx(world)
         bc = self.pc(world)["base"]
+        base = self._base_bodies(world)
+        away = self._away_from_contact(world, base) if plan else None
+        if away is not None:  # pressed against a fixture where the last drive stopped: off it first
+            x, y, yaw = world.base_pose()
+            off = float(bc.get("unstick", 0.08))
+            self._drive(world, (x + off * away[0], y + off * away[1], yaw), strict=False, plan=False)
         path = plan_path(world, world.base_pose(), pose) if plan else [pose]
         if path is None:  # boxed in by an open door: the fixtures' floor plan alone (the leaf may be pushed)
             path = plan_path(world, world.base_pose(), pose, doors=False)
@@ -796,11 +824,13 @@ class PhysicsMotion(Motion):
         hold_R = getattr(world, "_physics_hold_R", None)
         lR = hold_R if hold_R is not None else ctx["carry"][1]
         vmax, wmax = float(bc["max_speed"]), float(bc["max_turn"])
-        steps = 0
-        for i, wp in enumerate(path):
+        steps, stalled, blocked, unstuck = 0, [], False, not plan
+        i = 0
+        while i < len(path):
+            wp = path[i]
             last = i == len(path) - 1
             tol = bc["tolerance"] if last else bc["waypoint_tolerance"]
-            best, since = np.inf, 0
+            best, since, replan = np.inf, 0, False
             while steps < bc["max_steps"]:
                 x, y, yaw = world.base_pose()
                 e = _rz(-yaw)[:2, :2] @ np.array([wp[0] - x, wp[1] - y])
@@ -810,6 +840,19 @@ class PhysicsMotion(Motion):
                 score = float(np.linalg.norm(e) + 0.3 * abs(eyaw))
                 best, since = (score, 0) if score < best - 0.005 else (best, since + 1)
                 if since > bc["stall_steps"]:  # pushing against something: no progress
+                    stalled.append(i + 1)
+                    # the contact that stopped it; it is gone once the base stops pushing
+                    touching = self._touches(world, base)
+                    far = math.hypot(pose[0] - x, pose[1] - y) > bc["blocked_tolerance"]
+                    blocked = last and touching
+                    away = self._away_from_contact(world, base) if touching and far and not unstuck else None
+                    if away is not None:  # caught on a fixture the floor plan let it pass: off it, plan again
+                        off = float(bc.get("unstick", 0.08))
+                        self._drive(world, (x + off * away[0], y + off * away[1], yaw), strict=False, plan=False)
+                        again = plan_path(world, world.base_pose(), pose)
+                        unstuck, replan = True, again is not None
+                        if replan:
+                            path, i = again, 0
                     break
                 v = bc["kp"] * e
                 nv = np.linalg.norm(v)
@@ -819,18 +862,30 @@ class PhysicsMotion(Motion):
                 bp, bR = self._base_frame(world)
                 self.step(world, arm=self._arm_action(world, bp + bR @ lp, bR @ lR), base=np.array([v[0], v[1], w]))
                 steps += 1
+            if not replan:
+                i += 1
         self.hold(world, bc["stop_steps"])
         x, y, yaw = world.base_pose()
         miss = math.hypot(pose[0] - x, pose[1] - y)
         turn = abs(_wrap(pose[2] - yaw))
         if miss <= bc["tolerance"] * 1.5 and turn <= bc["yaw_tolerance"] * 1.5:
             return
-        base = {world._base_bid, *[b for b in range(world.m.nbody) if world.m.body(b).name.startswith("mobilebase0")]}
-        if miss <= bc["blocked_tolerance"] and turn <= 3 * bc["yaw_tolerance"] and self._touches(world, base):
+        if (
+            miss <= bc["blocked_tolerance"]
+            and turn <= 3 * bc["yaw_tolerance"]
+            and (blocked or self._touches(world, base))
+        ):
             return  # against the fixture it drove to (or its neighbour): as close as the base gets
         if not strict:
             return
-        raise Failure("UnsupportedNavigation", f"the base stopped {miss:.2f} m short (blocked on the way)")
+        why = (
+            f"out of control steps ({steps})"
+            if steps >= bc["max_steps"]
+            else f"no progress at waypoint {', '.join(map(str, stalled))} of {len(path)}"
+            if stalled
+            else "off the pose"
+        )
+        raise Failure("UnsupportedNavigation", f"the base stopped {miss:.2f} m short (blocked on the way: {why})")
 
     # -- Motion: grasping --------------------------------------------------------------------
     def _grasp_target(self, world: World, obj: str) -> tuple[np.ndarray, np.ndarray]:
@@ -1022,6 +1077,9 @@ class PhysicsMotion(Motion):
         point, u = self._grasp_target(world, obj)
         R = self._align(world, u)
         pre = point + np.array([0.0, 0.0, gc["pre_height"]])
+        ceiling = self._ceiling(world, point, body)
+        if ceiling is not None:  # under a board (a shelf level, a cabinet's or the microwave's top): lower
+            pre[2] = max(min(pre[2], ceiling - gc["overhead_clearance"]), point[2] + gc["min_pre_height"])
         roll, torso, q_arm, _ = self._plan(world, point, DOWN, obj)
         self._plan(world, pre, DOWN, f"above the {obj}")
         self._posture(world, q_arm)
@@ -1032,8 +1090,14 @@ class PhysicsMotion(Motion):
             self._joint_reach(world, self._entry_point, DOWN, f"in front of the {obj}", fingers=R[:, 0])
         if gc.get("joint_pre", False):
             # over the object along a joint-space path to the IK posture (the OSC from the tucked carry
-            # pose stalls short of far or low spots)
-            self._joint_reach(world, pre, DOWN, f"above the {obj}", fingers=R[:, 0])
+            # pose stalls short of far or low spots); under an overhang in short legs along the straight
+            # line in: one joint path from the entry swung the hand up into the shelf's top board
+            legs = [pre]
+            if self._entry_point is not None:
+                n = max(1, math.ceil(float(np.linalg.norm(pre - self._entry_point)) / gc.get("entry_leg", 0.05)))
+                legs = [self._entry_point + (pre - self._entry_point) * (k / n) for k in range(1, n + 1)]
+            for leg in legs:
+                self._joint_reach(world, leg, DOWN, f"above the {obj}", fingers=R[:, 0])
             _, R = self._grip_pose(world)
             R = self._align(world, R[:, 0])  # pointing straight down, fingers as the posture has them
         # rings keep the OSC's straight descent onto their wall (a joint path's curve meets the rim)
@@ -1045,6 +1109,26 @@ class PhysicsMotion(Motion):
             a, b = self._pad_contacts(world, {body})
             ok = a and b and rise > 0.6 * gc["probe_lift"]
         return R, (joint if ok else None)
+
+    def _ceiling(self, world: World, point: np.ndarray, body: int) -> float | None:
+        """The height of the first fixture surface straight above ``point`` (None: open above, as far as
+        the hand would go), from a ray that skips the object itself and the robot."""
+        gc = self.pc(world)["grasp"]
+        m, d = world.m, world.d
+        robot = self._ctx(world)["robot_bodies"]
+        start = np.array(point, dtype=float)
+        reach = gc["pre_height"] + gc["overhead_clearance"]
+        geom = np.zeros(1, dtype=np.int32)
+        exclude = body
+        while True:
+            dist = mujoco.mj_ray(m, d, start, np.array([0.0, 0.0, 1.0]), None, 1, exclude, geom)
+            if dist < 0 or start[2] + dist - point[2] > reach:
+                return None
+            hit = int(m.geom_bodyid[geom[0]])
+            if hit not in robot and m.geom_contype[geom[0]] + m.geom_conaffinity[geom[0]] > 0:
+                return float(start[2] + dist)
+            start = start + np.array([0.0, 0.0, dist + 1e-4])  # a robot or visual-only geom: past it
+            exclude = hit
 
     def _lift(self, world: World, dz: float, R: np.ndarray, obj: str, joint: bool) -> None:
         """Raise the grip ``dz`` straight up: along a joint-space path with ``joint`` (as the descent

@@ -52,6 +52,7 @@ physics:
     yaw_tolerance: 0.04   # rad at the goal pose
     waypoint_tolerance: 0.12
     blocked_tolerance: 0.3  # m: a base stopped by a fixture this close to the goal pose has arrived
+    unstick: 0.08         # m: a drive that starts pressed against a fixture first backs off this far
     footprint: [-0.55, 0.45, -0.25, 0.25]  # base and carried arm, box in the base frame (x0, x1, y0, y1)
     door_margin: 0.08     # m kept between that box and an open door's leaf
     arm_speed: 0.3        # m/s: base speed limit while the arm works
@@ -76,6 +77,9 @@ physics:
     joint_kd: 20.0
   grasp:
     pre_height: 0.12      # m above the grasp point
+    overhead_clearance: 0.25  # m kept between the pre-grasp pose and a board above the grasp point, so
+                          # that the wrist and link 7 of a hand pointing down pass under the board
+    min_pre_height: 0.03  # m: but never lower than this above the grasp point
     approach_speed: 0.15  # m/s descending and probing
     depth: 0.03           # m below the object's top where the fingers close
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
@@ -85,6 +89,7 @@ physics:
     squeeze: 0.015        # m past the closed stop the closing fingers are driven to (grip force)
     front_entry: [shelf, cabinet, fridge]  # objects under an overhang: the hand comes in from the front
     joint_pre: true       # reach the pre-grasp pose along a joint-space path
+    entry_leg: 0.05       # m: under an overhang that path goes in legs this long along the straight line in
     joint_descent: true   # ... and descend onto the grasp point and lift along one too (not rings: the OSC descends)
     probe_lift: 0.03      # m lifted on friction alone before the weld assist engages
     attempts: 2           # grasp tries (each re-aimed at where the object is now) before ObjectNotPickedUp
