@@ -295,6 +295,7 @@ class PhysicsMotion(Motion):
         self._grip = -1.0  # gripper command: -1 open, +1 close
         self._moving: int | None = None  # qpos address of a detent joint the hand is moving now
         self._entry_point: np.ndarray | None = None  # the grasp's way in under an overhang (None: from above)
+        self.grasp_kind = ""  # the last grasp: "top" (hand pointing down) or "side" (level, under a low board)
 
     # -- plumbing ----------------------------------------------------------------------------
     @staticmethod
@@ -1041,6 +1042,11 @@ class PhysicsMotion(Motion):
         home = np.array(world.base_pose()[:2])
         body = world.env.movable_body_ids[obj]
         attempts = max(1, int(gc.get("attempts", 1)))
+        side = self._side_target(world, obj, body)
+        self.grasp_kind = "side" if side is not None else "top"
+        if side is not None:  # under a board too low for a hand pointing down: from the side
+            self._side_grasp(world, obj, body, *side, attempts=attempts, home=home)
+            return
         for k in range(attempts):
             try:
                 R, joint = self._grasp_once(world, obj, body)
@@ -1109,6 +1115,103 @@ class PhysicsMotion(Motion):
             a, b = self._pad_contacts(world, {body})
             ok = a and b and rise > 0.6 * gc["probe_lift"]
         return R, (joint if ok else None)
+
+    def _side_target(
+        self, world: World, obj: str, body: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, st.Region] | None:
+        """(grip point, approach direction, finger direction, region) for a side grasp, or None.
+
+        Taken for an object (not a ring: a wall is pinched from above) on or in a fixture of
+        ``grasp.side_under`` whose grasp point has less than ``grasp.side_below`` to the board above:
+        a hand pointing down then has link 6 about 0.3 m above the grip, in the board. The hand comes in
+        level along the fixture's inward normal, fingers across horizontally, low on the object.
+        """
+        gc = self.pc(world)["grasp"]
+        loc = st.location_of(world, obj)
+        if instance_symbol(obj) in RINGS or loc is None or loc[1] not in gc.get("side_under", []):
+            return None
+        reg = st.fixture_region(world, loc[1])
+        if reg is None:
+            return None
+        top_point, _ = self._grasp_target(world, obj)
+        ceiling = self._ceiling(world, top_point, body)
+        if ceiling is None or ceiling - top_point[2] >= gc["side_below"]:
+            return None
+        inward = -np.asarray(reg.rot[:, 0], dtype=float)
+        inward[2] = 0.0
+        inward /= max(float(np.linalg.norm(inward)), 1e-9)
+        u = np.array([-inward[1], inward[0], 0.0])
+        m, d = world.m, world.d
+        pts = []
+        for g in world.contact_geoms[obj]:
+            c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+            R = d.geom_xmat[g].reshape(3, 3)
+            for sgn in np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).T.reshape(-1, 3):
+                pts.append(d.geom_xpos[g] + R @ (c + sgn * h))
+        pts = np.array(pts)
+        centre = (pts.max(0) + pts.min(0)) / 2
+        bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
+        if instance_symbol(obj) == "cup" and world.cfg["objects"]["cup"].get("foot_h", 0.0):
+            z = float(top_point[2])  # across the foot, as from above: the body is as wide as the fingers open
+        elif float(np.ptp(pts @ u)) > gc["max_width"]:
+            return None
+        else:
+            z = bottom + max(gc["side_low"], min(0.5 * height, gc["side_high"]))
+        point = np.array([centre[0], centre[1], z])
+        if reg.half[1] - abs(float(reg.local(point)[1])) < gc["side_room"]:
+            return None  # the open hand (0.2 m across) would meet the side panel
+        return point, inward, u, reg
+
+    def _side_grasp(
+        self,
+        world: World,
+        obj: str,
+        body: int,
+        point: np.ndarray,
+        inward: np.ndarray,
+        u: np.ndarray,
+        reg: st.Region,
+        attempts: int,
+        home: np.ndarray,
+    ) -> None:
+        """In level from in front of the fixture, close across the object, a probe lift on friction
+        alone, then the weld assist, a small lift, and back out the way it came."""
+        gc = self.pc(world)["grasp"]
+        speed = self.pc(world)["arm"]["joint_approach_speed"]
+        entry = self._in_front(world, reg, point)
+        self._entry_point = entry
+        for _ in range(attempts):
+            self._grip = -1.0
+            self._joint_reach(world, entry, inward, f"in front of the {obj}", fingers=u)
+            pre = point - inward * gc["side_pre"]
+            n = max(1, math.ceil(float(np.linalg.norm(pre - entry)) / gc.get("entry_leg", 0.05)))
+            for k in range(1, n + 1):
+                self._joint_reach(world, entry + (pre - entry) * (k / n), inward, f"beside the {obj}", fingers=u)
+            self._joint_reach(world, point, inward, obj, speed=speed, fingers=u)  # the base may roll in
+            self._gripper(world, close=True)
+            a, b = self._pad_contacts(world, {body})
+            ok = a and b and self._finger_opening(world) > gc["min_opening"]
+            if ok:
+                z0 = float(st.object_pos(world, obj)[2])
+                g, _ = self._grip_pose(world)
+                up = g + np.array([0.0, 0.0, gc["probe_lift"]])
+                self._joint_reach(world, up, inward, f"{obj} lifted", roll=False, speed=speed, fingers=u)
+                a, b = self._pad_contacts(world, {body})
+                ok = a and b and float(st.object_pos(world, obj)[2]) - z0 > 0.6 * gc["probe_lift"]
+            if ok:
+                break
+            self._gripper(world, close=False)
+            self._back_out(world, entry, self._grip_pose(world)[1])
+        else:
+            self.go_carry(world, home)
+            raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)")
+        self._weld(world, body)
+        world.held = obj
+        _, bR = self._base_frame(world)
+        world._physics_hold_R = bR.T @ self._grip_pose(world)[1]
+        self._back_out(world, entry, self._grip_pose(world)[1])
+        self.go_carry(world, home)
+        self._still_held(world, f"the {obj} {SLIPPED} out on the way back")
 
     def _ceiling(self, world: World, point: np.ndarray, body: int) -> float | None:
         """The height of the first fixture surface straight above ``point`` (None: open above, as far as

@@ -15,6 +15,8 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+from sim import state as st  # noqa: E402
+
 SCENE = """
 powered: true
 seed: 7
@@ -155,6 +157,25 @@ def test_a_shelf_grasp_in_a_later_episode_comes_in_from_the_front(world):
     assert abs(float(np.ravel(torso.goal_qpos)[0]) - motion._torso(world)) < 1e-3  # nothing left of the last episode
     do(world, ("goto", "bowl"), ("pickup", "bowl"))
     assert world.held == "bowl" and motion._entry_point is not None
+
+
+def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
+    """On the shelf's middle level the top board is 0.26 m over the cup's grasp point; a hand pointing
+    down has link 6 about 0.3 m above the grip and met the board in front of the shelf. The hand
+    comes in level instead, fingers across the cup's foot, and carries it out."""
+    from sim.scene import SceneSpec
+
+    spec = SceneSpec.load(world.spec_path)
+    for o in spec.objects:
+        if o.id == "cup":
+            o.on, o.xy = "shelf", None
+        if o.id == "apple":  # it stays on the table, not under the cup
+            o.under, o.on = None, "table"
+    world.reset(spec)
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "cup"), ("pickup", "cup"))
+    assert world.held == "cup" and motion.grasp_kind == "side"
+    assert st.object_pos(world, "cup")[2] > 0.9  # lifted clear of the shelf, in the carry pose
 
 
 def test_reach_plans_roll_the_real_base_only_up_to_the_fixture(world):
