@@ -6,12 +6,15 @@ For every seeded scene, up to ``--per-scene`` accessible objects resting on a fi
 a closed container (sorted by name) are each tried from a fresh reset: ``goto`` the object, then
 ``pickup``. Prints one line per attempt (seed, object, support, status, message, wall time) and
 a Markdown table of successes per object class. A failed goto is reported and not counted.
-``--only`` keeps the objects of the given classes (``cup`` also takes ``cup_2``).
+``--only`` keeps the objects of the given classes (``cup`` also takes ``cup_2``). ``--onto shelf``
+moves each object, alone, onto that fixture (into it, opened, for a container) before its try:
+the grasps under a board (compare ``--set physics.grasp.side_under=[]``).
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import sys
 import time
@@ -38,6 +41,9 @@ def main() -> None:
     ap.add_argument("--per-scene", type=int, default=3)
     ap.add_argument("--only", nargs="+", metavar="CLASS", help="only objects of these classes (e.g. the rings)")
     ap.add_argument(
+        "--onto", metavar="FIXTURE", help="move each object onto (into) this fixture first (shelf, microwave)"
+    )
+    ap.add_argument(
         "--set", nargs="+", default=[], metavar="KEY=VALUE", help="scene config overrides (physics.control_every=2)"
     )
     args = ap.parse_args()
@@ -52,8 +58,26 @@ def main() -> None:
         world.reset(seed)
         objs = [o for o in on_open_surfaces(world) if not args.only or instance_symbol(o) in args.only]
         objs = objs[: args.per_scene]
+        scenes = {o: seed for o in objs}
+        if args.onto:  # each object moved onto (into) that fixture, alone there, from its own reset
+            scenes = {}
+            for obj in objs:
+                spec = copy.deepcopy(world.spec)
+                for o in spec.objects:
+                    if o.id == obj:
+                        o.on, o.xy, o.under = args.onto, None, None
+                    elif o.on == args.onto or o.under == obj:  # nothing else there, nothing under it
+                        o.on, o.xy, o.under = "floor_nowhere", None, None
+                spec.objects = [o for o in spec.objects if o.on != "floor_nowhere"]
+                if args.onto in spec.fixtures and world.onto.is_afforded("open", args.onto):
+                    spec.fixtures[args.onto].open = True
+                scenes[obj] = spec
         for obj in objs:
-            world.reset(seed)
+            try:
+                world.reset(scenes[obj])
+            except ValueError as e:  # no free spot there for it
+                print(f"seed {seed} {obj}: not placed on {args.onto} ({e})", flush=True)
+                continue
             support = st.location_of(world, obj)
             t0 = time.perf_counter()
             g = world.execute([("goto", obj)])[0]
