@@ -511,7 +511,16 @@ def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_p
     args = ["-m", "runtime.cli", "missions", "--file", str(suite), "--out", str(out), "--quiet"]
     args += ["--bundle", str(tiny_bundle), "--no-explore"]
     # the user presses Ctrl-C once the first mission is done: it is kept, the rest is not run
-    proc = subprocess.Popen([sys.executable, *args], cwd=ROOT, stderr=subprocess.PIPE, text=True, env=os.environ)
+    # Ctrl-C as in a terminal, also where this suite itself runs with SIGINT ignored (a nohup'd job,
+    # whose children inherit the ignore, and Python then installs no KeyboardInterrupt handler)
+    proc = subprocess.Popen(
+        [sys.executable, *args],
+        cwd=ROOT,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=os.environ,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and proc.poll() is None:
         if partial.is_file() and len(partial.read_text().splitlines()) >= 2:
