@@ -19,8 +19,10 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from sim.scene import load_scene_config, override_config  # noqa: E402
+from bench_physics import add_overrides, scene_config  # noqa: E402
+
 from sim.world import World  # noqa: E402
 
 
@@ -28,14 +30,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", type=int, default=8)
     ap.add_argument("--first-seed", type=int, default=0)
-    ap.add_argument(
-        "--set", nargs="+", default=[], metavar="KEY=VALUE", help="scene config overrides (physics.base.unstick=0)"
-    )
+    add_overrides(ap, "physics.base.unstick=0")
     args = ap.parse_args()
-    try:
-        cfg = override_config(load_scene_config(), args.set)
-    except ValueError as e:
-        ap.error(str(e))
+    cfg = scene_config(ap, args)
     world = World(args.first_seed, fidelity="physics", config=cfg)
     motion = world.skills["goto"].motion
     ok = tried = steps = 0

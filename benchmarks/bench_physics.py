@@ -93,18 +93,26 @@ def replay_fast(world: World, seed: int, actions: list[tuple[str, str]]) -> list
     return [world.execute([a])[0] for a in actions]
 
 
+def add_overrides(ap: argparse.ArgumentParser, example: str = "physics.control_every=2") -> None:
+    """``--set KEY=VALUE ...``: overrides of the scene config (conf/scene/default.yaml)."""
+    ap.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE", help=f"scene config overrides ({example})")
+
+
+def scene_config(ap: argparse.ArgumentParser, args: argparse.Namespace) -> dict:
+    """The scene config with ``args.set`` applied; an unknown key is the parser's one-line error."""
+    try:
+        return override_config(load_scene_config(), args.set)
+    except ValueError as e:
+        ap.error(str(e))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", type=int, default=10)
     ap.add_argument("--first-seed", type=int, default=0)
-    ap.add_argument(
-        "--set", nargs="+", default=[], metavar="KEY=VALUE", help="scene config overrides (physics.control_every=2)"
-    )
+    add_overrides(ap)
     args = ap.parse_args()
-    try:
-        cfg = override_config(load_scene_config(), args.set)
-    except ValueError as e:
-        ap.error(str(e))
+    cfg = scene_config(ap, args)
     t0 = time.perf_counter()
     phys = World(args.first_seed, fidelity="physics", config=cfg)
     fast = World(args.first_seed, fidelity="fast", config=cfg)

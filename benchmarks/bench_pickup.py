@@ -26,11 +26,10 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_physics import on_open_surfaces  # noqa: E402
+from bench_physics import add_overrides, on_open_surfaces, scene_config  # noqa: E402
 
 from sim import state as st  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
-from sim.scene import load_scene_config, override_config  # noqa: E402
 from sim.world import World  # noqa: E402
 
 
@@ -43,14 +42,9 @@ def main() -> None:
     ap.add_argument(
         "--onto", metavar="FIXTURE", help="move each object onto (into) this fixture first (shelf, microwave)"
     )
-    ap.add_argument(
-        "--set", nargs="+", default=[], metavar="KEY=VALUE", help="scene config overrides (physics.control_every=2)"
-    )
+    add_overrides(ap, "physics.grasp.side_under=[]")
     args = ap.parse_args()
-    try:
-        cfg = override_config(load_scene_config(), args.set)
-    except ValueError as e:
-        ap.error(str(e))
+    cfg = scene_config(ap, args)
     world = World(args.first_seed, fidelity="physics", config=cfg)
     tally: dict[str, list[int]] = defaultdict(lambda: [0, 0])
     t_all = time.perf_counter()

@@ -39,7 +39,14 @@ sys.path.insert(0, str(ROOT))
 
 import yaml  # noqa: E402
 
-from runtime.agent.missions import MISSION_TYPES, PAPER_NAMES, read_suite, write_suite  # noqa: E402
+from runtime.agent.missions import (  # noqa: E402
+    MISSION_TYPES,
+    PAPER_NAMES,
+    Checkpoint,
+    SuiteError,
+    read_suite,
+    write_suite,
+)
 from sim.skills import OK  # noqa: E402
 
 PAPER_TABLE4 = ROOT / "conf" / "reference" / "paper_table4.yaml"
@@ -50,16 +57,8 @@ def finished(out: Path, mtype: str) -> tuple[list[dict[str, Any]], bool]:
     done = out / mtype / "missions.jsonl"
     if done.is_file():
         return [json.loads(x) for x in done.read_text().splitlines() if x.strip()], True
-    part = out / f".{mtype}.partial.jsonl"
-    if not part.is_file():
-        return [], False
-    rows = []
-    for line in part.read_text().splitlines()[1:]:
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:  # a torn last line: that mission runs again on resume
-            break
-    return rows, False
+    part = Checkpoint(out / mtype, {}).path
+    return (Checkpoint.read(part)[1] if part.is_file() else []), False
 
 
 def _git(*args: str) -> str:
@@ -252,7 +251,11 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--out", nargs="+", required=True, help="results directories, one column each")
     t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")
     args = ap.parse_args(argv)
-    return run(args) if args.cmd == "run" else table(args)
+    try:
+        return run(args) if args.cmd == "run" else table(args)
+    except SuiteError as e:  # a damaged checkpoint or suite file
+        print(f"table4_runs: error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

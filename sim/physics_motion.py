@@ -349,6 +349,7 @@ class PhysicsMotion(Motion):
                 int(m.geom_bodyid[g]) for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith("gripper0_")
             },
         }
+        ctx["base_bodies"] = {world._base_bid, *[b for b in range(m.nbody) if m.body(b).name.startswith("mobilebase0")]}
         ctx["robot_bodies"] = {
             b for b in range(m.nbody) if m.body(b).name.startswith(("robot0_", "gripper0_", "mobilebase0"))
         }
@@ -785,9 +786,11 @@ class PhysicsMotion(Motion):
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
         self._drive(world, pose)
 
-    def _base_bodies(self, world: World) -> set[int]:
-        m = world.m
-        return {world._base_bid, *[b for b in range(m.nbody) if m.body(b).name.startswith("mobilebase0")]}
+    def _back_off(self, world: World, away: np.ndarray) -> None:
+        """Drive ``base.unstick`` metres along ``away`` (straight, as far as it goes)."""
+        x, y, yaw = world.base_pose()
+        off = float(self.pc(world)["base"].get("unstick", 0.08))
+        self._drive(world, (x + off * away[0], y + off * away[1], yaw), strict=False, plan=False)
 
     def _away_from_contact(self, world: World, bodies: set[int]) -> np.ndarray | None:
         """The horizontal unit vector away from what the base is pressed against (None: it touches nothing)."""
@@ -807,12 +810,10 @@ class PhysicsMotion(Motion):
     def _drive(self, world: World, pose: tuple[float, float, float], strict: bool = True, plan: bool = True) -> None:
         self._ctx(world)
         bc = self.pc(world)["base"]
-        base = self._base_bodies(world)
+        base = self._ctx(world)["base_bodies"]
         away = self._away_from_contact(world, base) if plan else None
         if away is not None:  # pressed against a fixture where the last drive stopped: off it first
-            x, y, yaw = world.base_pose()
-            off = float(bc.get("unstick", 0.08))
-            self._drive(world, (x + off * away[0], y + off * away[1], yaw), strict=False, plan=False)
+            self._back_off(world, away)
         path = plan_path(world, world.base_pose(), pose) if plan else [pose]
         if path is None:  # boxed in by an open door: the fixtures' floor plan alone (the leaf may be pushed)
             path = plan_path(world, world.base_pose(), pose, doors=False)
@@ -848,8 +849,7 @@ class PhysicsMotion(Motion):
                     blocked = last and touching
                     away = self._away_from_contact(world, base) if touching and far and not unstuck else None
                     if away is not None:  # caught on a fixture the floor plan let it pass: off it, plan again
-                        off = float(bc.get("unstick", 0.08))
-                        self._drive(world, (x + off * away[0], y + off * away[1], yaw), strict=False, plan=False)
+                        self._back_off(world, away)
                         again = plan_path(world, world.base_pose(), pose)
                         unstuck, replan = True, again is not None
                         if replan:
@@ -892,7 +892,6 @@ class PhysicsMotion(Motion):
     def _grasp_target(self, world: World, obj: str) -> tuple[np.ndarray, np.ndarray]:
         """Grip point and finger direction for a top-down grasp of ``obj``."""
         gc = self.pc(world)["grasp"]
-        m, d = world.m, world.d
         p = st.object_pos(world, obj)
         e = st.object_extent(world, obj)
         x, y, yaw = world.base_pose()
@@ -912,13 +911,7 @@ class PhysicsMotion(Motion):
             point[2] = top - min(gc["depth"], 0.6 * e.height)
             return point, radial
         # the narrow horizontal side of the collision geoms' boxes
-        pts = []
-        for g in world.contact_geoms[obj]:
-            c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-            R = d.geom_xmat[g].reshape(3, 3)
-            for s in np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).T.reshape(-1, 3):
-                pts.append(d.geom_xpos[g] + R @ (c + s * h))
-        pts = np.array(pts)
+        pts = self._corners(world, obj)
         best, width = None, np.inf
         for a in np.linspace(0, math.pi, 12, endpoint=False):
             u = np.array([math.cos(a), math.sin(a), 0.0])
@@ -931,6 +924,18 @@ class PhysicsMotion(Motion):
         point = np.array([centre[0], centre[1], top - min(gc["depth"], 0.5 * e.height)])
         point[2] = max(point[2], p[2] + e.bottom + gc["floor_clearance"])
         return point, best
+
+    @staticmethod
+    def _corners(world: World, obj: str) -> np.ndarray:
+        """The corners (world) of the bounding boxes of ``obj``'s collision geoms, one row each."""
+        m, d = world.m, world.d
+        pts = []
+        for g in world.contact_geoms[obj]:
+            c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+            R = d.geom_xmat[g].reshape(3, 3)
+            for sgn in np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).T.reshape(-1, 3):
+                pts.append(d.geom_xpos[g] + R @ (c + sgn * h))
+        return np.array(pts)
 
     @staticmethod
     def _ring_face(world: World, obj: str, towards: np.ndarray) -> np.ndarray:
@@ -1098,10 +1103,7 @@ class PhysicsMotion(Motion):
             # over the object along a joint-space path to the IK posture (the OSC from the tucked carry
             # pose stalls short of far or low spots); under an overhang in short legs along the straight
             # line in: one joint path from the entry swung the hand up into the shelf's top board
-            legs = [pre]
-            if self._entry_point is not None:
-                n = max(1, math.ceil(float(np.linalg.norm(pre - self._entry_point)) / gc.get("entry_leg", 0.05)))
-                legs = [self._entry_point + (pre - self._entry_point) * (k / n) for k in range(1, n + 1)]
+            legs = [pre] if self._entry_point is None else self._legs(world, self._entry_point, pre)
             for leg in legs:
                 self._joint_reach(world, leg, DOWN, f"above the {obj}", fingers=R[:, 0])
             _, R = self._grip_pose(world)
@@ -1141,14 +1143,7 @@ class PhysicsMotion(Motion):
         inward[2] = 0.0
         inward /= max(float(np.linalg.norm(inward)), 1e-9)
         u = np.array([-inward[1], inward[0], 0.0])
-        m, d = world.m, world.d
-        pts = []
-        for g in world.contact_geoms[obj]:
-            c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-            R = d.geom_xmat[g].reshape(3, 3)
-            for sgn in np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).T.reshape(-1, 3):
-                pts.append(d.geom_xpos[g] + R @ (c + sgn * h))
-        pts = np.array(pts)
+        pts = self._corners(world, obj)
         centre = (pts.max(0) + pts.min(0)) / 2
         bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
         if instance_symbol(obj) == "cup" and world.cfg["objects"]["cup"].get("foot_h", 0.0):
@@ -1184,9 +1179,8 @@ class PhysicsMotion(Motion):
             self._grip = -1.0
             self._joint_reach(world, entry, inward, f"in front of the {obj}", fingers=u)
             pre = point - inward * gc["side_pre"]
-            n = max(1, math.ceil(float(np.linalg.norm(pre - entry)) / gc.get("entry_leg", 0.05)))
-            for k in range(1, n + 1):
-                self._joint_reach(world, entry + (pre - entry) * (k / n), inward, f"beside the {obj}", fingers=u)
+            for leg in self._legs(world, entry, pre):
+                self._joint_reach(world, leg, inward, f"beside the {obj}", fingers=u)
             self._joint_reach(world, point, inward, obj, speed=speed, fingers=u)  # the base may roll in
             self._gripper(world, close=True)
             a, b = self._pad_contacts(world, {body})
@@ -1212,6 +1206,11 @@ class PhysicsMotion(Motion):
         self._back_out(world, entry, self._grip_pose(world)[1])
         self.go_carry(world, home)
         self._still_held(world, f"the {obj} {SLIPPED} out on the way back")
+
+    def _legs(self, world: World, a: np.ndarray, b: np.ndarray) -> list[np.ndarray]:
+        """Points from ``a`` (excluded) to ``b`` (included) along the straight line, ``grasp.entry_leg`` apart."""
+        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / self.pc(world)["grasp"].get("entry_leg", 0.05)))
+        return [a + (b - a) * (k / n) for k in range(1, n + 1)]
 
     def _ceiling(self, world: World, point: np.ndarray, body: int) -> float | None:
         """The height of the first fixture surface straight above ``point`` (None: open above, as far as

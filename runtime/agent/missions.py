@@ -339,11 +339,11 @@ class Checkpoint:
         p = Path(suite)
         return {"suite": str(p.resolve()), "suite_sha256": hashlib.sha256(p.read_bytes()).hexdigest(), **settings}
 
-    def done(self) -> list[dict[str, Any]]:
-        """The results already in the checkpoint (none when there is none); a torn last line is dropped."""
-        if not self.path.is_file():
-            return []
-        lines = [x for x in self.path.read_text().splitlines() if x.strip()]
+    @staticmethod
+    def read(path: str | Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+        """(the run it belongs to, the results) of the checkpoint file at ``path``; a torn last line is dropped."""
+        path = Path(path)
+        lines = [x for x in path.read_text().splitlines() if x.strip()]
         rows = []
         for i, line in enumerate(lines):
             try:
@@ -351,10 +351,16 @@ class Checkpoint:
             except json.JSONDecodeError:
                 if i == len(lines) - 1:  # the run was stopped while writing it: that mission runs again
                     break
-                raise SuiteError(f"{self.path} line {i + 1}: not valid JSON; delete the file to start over") from None
+                raise SuiteError(f"{path} line {i + 1}: not valid JSON; delete the file to start over") from None
         if not rows or not isinstance(rows[0], dict) or "run" not in rows[0]:
-            raise SuiteError(f"{self.path}: not a mission checkpoint; delete it to start over")
-        have = rows[0]["run"]
+            raise SuiteError(f"{path}: not a mission checkpoint; delete it to start over")
+        return rows[0]["run"], rows[1:]
+
+    def done(self) -> list[dict[str, Any]]:
+        """The results already in the checkpoint (none when there is none); a torn last line is dropped."""
+        if not self.path.is_file():
+            return []
+        have, rows = self.read(self.path)
         # the suite is known by its content: the same file under another path (a new checkout) still resumes
         differ = sorted(k for k in set(have) | set(self.run) if k != "suite" and have.get(k) != self.run.get(k))
         if differ:
@@ -363,7 +369,7 @@ class Checkpoint:
                 f"{self.path} is from another run ({k}: {have.get(k)!r}, now {self.run.get(k)!r}); "
                 "run it with the same settings, or delete the file to start over"
             )
-        return rows[1:]
+        return rows
 
     def open(self, keep: list[dict[str, Any]]) -> None:
         """Start the checkpoint afresh with ``keep`` (the results taken over from an earlier run)."""
