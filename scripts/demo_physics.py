@@ -26,6 +26,7 @@ import imageio.v2 as imageio  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from sim.camera import new_renderer  # noqa: E402
 from sim.scene import SceneSpec  # noqa: E402
 from sim.world import World  # noqa: E402
 
@@ -68,7 +69,7 @@ def main() -> None:
     )
     world = World(spec, fidelity="physics")
     motion = world.skills["goto"].motion
-    renderer = mujoco.Renderer(world.m, args.size, args.size)
+    renderer = new_renderer(world.m, args.size, args.size)
     cam = mujoco.MjvCamera()
     cam.distance, cam.elevation = 2.6, -35.0
     frames: list[np.ndarray] = []

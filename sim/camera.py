@@ -10,6 +10,7 @@ y down, z forward), so ``p_world = T[:3, :3] @ (z * K^-1 [u, v, 1]) + T[:3, 3]``
 
 from __future__ import annotations
 
+import atexit
 import os
 from dataclasses import dataclass
 
@@ -23,6 +24,39 @@ import numpy as np  # noqa: E402
 ROBOT_PREFIXES = ("robot0_", "gripper0_", "mobilebase0_")
 # MuJoCo's camera frame looks down -z with y up; OpenCV's looks down +z with y down.
 _GL_TO_CV = np.diag([1.0, -1.0, -1.0])
+
+
+_EXIT_HOOK = False
+
+
+def new_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A ``mujoco.Renderer`` whose GL context is freed before the process's EGL display is torn down.
+
+    mujoco.egl terminates the display in an exit hook that it registers with the first context;
+    contexts that garbage collection frees after that print EGL_NOT_INITIALIZED (or, during module
+    teardown, ``'NoneType' object has no attribute 'eglGetCurrentContext'``) tracebacks on stderr,
+    after the program's own last words. Every renderer is made here, so that one hook, registered
+    after mujoco's (exit hooks run last-in first-out), frees them all first.
+    """
+    global _EXIT_HOOK
+    renderer = mujoco.Renderer(model, height=height, width=width)
+    if not _EXIT_HOOK:
+        atexit.register(_free_renderers)
+        _EXIT_HOOK = True
+    return renderer
+
+
+def _free_renderers() -> None:
+    import gc
+
+    from mujoco import gl_context
+
+    live = gc.get_objects()
+    for r in [o for o in live if type(o) is mujoco.Renderer]:  # type(): no proxy attribute lookups
+        r.close()
+    if gl_context.GLContext is not None:  # contexts made without a Renderer (robosuite's offscreen one)
+        for c in [o for o in live if type(o) is gl_context.GLContext]:
+            c.free()
 
 
 @dataclass
@@ -43,7 +77,7 @@ class CameraRenderer:
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         self.model, self.width, self.height = model, width, height
-        self.renderer = mujoco.Renderer(model, height=height, width=width)
+        self.renderer = new_renderer(model, height, width)
         self.option = mujoco.MjvOption()
         self.option.geomgroup[0] = 0  # collision geoms hidden, as robosuite renders
         self.option.sitegroup[:] = 0

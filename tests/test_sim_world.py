@@ -408,3 +408,32 @@ def test_arm_stays_out_of_the_head_camera(world):
     m = world.m
     robot = {g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith(("robot0_", "gripper0_"))}
     assert not robot & set(np.unique(frame.geom_ids).tolist())
+
+
+def test_gl_contexts_are_freed_before_the_egl_display_ends():
+    # A context that garbage collection frees after mujoco's exit hook terminated the EGL display
+    # prints a traceback after the program's last words (a Ctrl-C'd mission run's "--resume" hint).
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = """
+import atexit
+import mujoco
+from sim.camera import new_renderer
+m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='.1'/></worldbody></mujoco>")
+kept = {}
+# registered before mujoco's own hook (made with the first context), so it runs after the display ended
+atexit.register(lambda: print("freed" if kept["r"]._gl_context is None and kept["c"]._context is None else "alive"))
+kept["r"] = new_renderer(m, 16, 16)
+kept["r"].update_scene(mujoco.MjData(m))
+kept["r"].render()
+kept["c"] = mujoco.GLContext(16, 16)  # one made without a Renderer, as robosuite's offscreen context is
+raise SystemExit(130)
+"""
+    env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl")
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd=Path(__file__).parents[1], env=env, capture_output=True, text=True
+    )
+    assert res.returncode == 130, res.stderr[-2000:]
+    assert res.stdout.split() == ["freed"] and "Exception ignored" not in res.stderr, res.stdout + res.stderr[-2000:]

@@ -10,7 +10,6 @@ out as parts (``cabinet_handle``), which the world's instance table does not do.
 
 from __future__ import annotations
 
-import atexit
 import math
 import os
 from dataclasses import dataclass, field
@@ -22,7 +21,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sim.camera import backproject, point_cloud, render_look_at, robot_geom_ids  # noqa: E402
+from sim.camera import backproject, new_renderer, point_cloud, render_look_at, robot_geom_ids  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -88,23 +87,8 @@ def _renderer(model: mujoco.MjModel, size: int) -> mujoco.Renderer:
     """One renderer (GL context) per model and size, reused across explorers."""
     key = (id(model), size)
     if key not in _RENDERERS:
-        first = not _RENDERERS
-        _RENDERERS[key] = mujoco.Renderer(model, height=size, width=size)
-        if first:  # registered after mujoco.egl's own exit hook, so it runs before EGL is torn down
-            atexit.register(_close_renderers)
+        _RENDERERS[key] = new_renderer(model, size, size)
     return _RENDERERS[key]
-
-
-def _close_renderers() -> None:
-    # The process is ending: drop GL contexts instead of letting garbage collection free them after
-    # mujoco.egl has terminated the display (which prints EGL_NOT_INITIALIZED tracebacks). That
-    # includes the world's own renderers once a second context exists.
-    import gc
-
-    for r in [o for o in gc.get_objects() if type(o) is mujoco.Renderer]:  # type(): no proxy attribute lookups
-        r._gl_context = None
-        r._mjr_context = None
-    _RENDERERS.clear()
 
 
 class OracleVision:
