@@ -53,10 +53,23 @@ def _free_renderers() -> None:
 
     live = gc.get_objects()
     for r in [o for o in live if type(o) is mujoco.Renderer]:  # type(): no proxy attribute lookups
-        r.close()
+        gl, mjr = r._gl_context, r._mjr_context
+        r._gl_context = r._mjr_context = None
+        for ctx in (gl, mjr):
+            _free_quietly(ctx)
     if gl_context.GLContext is not None:  # contexts made without a Renderer (robosuite's offscreen one)
         for c in [o for o in live if type(o) is gl_context.GLContext]:
-            c.free()
+            _free_quietly(c)
+
+
+def _free_quietly(ctx: object) -> None:
+    if ctx is None:
+        return
+    try:
+        ctx.free()  # type: ignore[attr-defined]
+    except Exception:  # the display was ended already (robosuite's context ends it too): nothing to free
+        if hasattr(ctx, "_context"):
+            ctx._context = None  # so that its __del__ does not try again
 
 
 @dataclass
