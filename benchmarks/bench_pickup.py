@@ -4,8 +4,8 @@
 
 For every seeded scene, up to ``--per-scene`` accessible objects resting on a fixture that is not
 a closed container (sorted by name) are each tried from a fresh reset: ``goto`` the object, then
-``pickup``. Prints one line per attempt (seed, object, support, status, message, wall time) and
-a Markdown table of successes per object class. A failed goto is reported and not counted.
+``pickup``. Prints one line per attempt (seed, object, support, status, message, how far the held
+object is turned from how it stood, wall time) and a Markdown table of successes per object class. A failed goto is reported and not counted.
 ``--only`` keeps the objects of the given classes (``cup`` also takes ``cup_2``). ``--onto shelf``
 moves each object, alone, onto that fixture (into it, opened, for a container) before its try:
 the grasps under a board (compare ``--set physics.grasp.side_under=[]``).
@@ -26,11 +26,17 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import numpy as np  # noqa: E402
 from bench_physics import add_overrides, on_open_surfaces, scene_config  # noqa: E402
 
 from sim import state as st  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
 from sim.world import World  # noqa: E402
+
+
+def _up(world: World, obj: str) -> np.ndarray:
+    """The object's own up axis in the world (how far a grasp turned it: 90 degrees is lying down)."""
+    return world.d.xmat[world.env.movable_body_ids[obj]].reshape(3, 3)[:, 2].copy()
 
 
 def main() -> None:
@@ -78,11 +84,17 @@ def main() -> None:
             if not g.success:
                 print(f"seed {seed} {obj}: goto {g.status} ({g.message})", flush=True)
                 continue
+            up0 = _up(world, obj)
             r = world.execute([("pickup", obj)])[0]
             tally[instance_symbol(obj)][0] += 1
             tally[instance_symbol(obj)][1] += r.success
+            tilt = (
+                f", carried {np.degrees(np.arccos(np.clip(up0 @ _up(world, obj), -1, 1))):.0f} deg off"
+                if r.success
+                else ""
+            )
             print(
-                f"seed {seed} {obj} on {support[1]}: {r.status} ({r.message}) {time.perf_counter() - t0:.1f} s",
+                f"seed {seed} {obj} on {support[1]}: {r.status} ({r.message}{tilt}) {time.perf_counter() - t0:.1f} s",
                 flush=True,
             )
     n, k = sum(v[0] for v in tally.values()), sum(v[1] for v in tally.values())

@@ -86,6 +86,10 @@ EEF_BODY = "gripper0_right_eef"
 PADS = ("gripper0_right_finger1_pad_collision", "gripper0_right_finger2_pad_collision")
 RINGS = ("mug", "bowl", "tape")  # grasped over their wall (the upside-down cup: across its foot)
 WELD_PREFIX = "beast_grasp_"
+_SPHERE_DIRS = np.array(
+    [[math.cos(a), math.sin(a), 0.0] for a in np.linspace(0.0, 2 * math.pi, 16, endpoint=False)]
+    + [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]
+)
 
 
 def _wrap(a: float) -> float:
@@ -319,7 +323,17 @@ class PhysicsMotion(Motion):
             return
         ctx = self._ctx(world)
         self._posture(world, None)
-        ctx["robot"].composite_controller.reset()
+        # the controllers' own copies of the robot's state (joints, hand pose, base origin) are the last
+        # episode's until they next update: resetting the goals from them left the hand's, torso's and
+        # base's goals where the last episode ended, and the same scene went differently after another
+        # (a side grasp of a can on the shelf held alone, slipped after a bottle's). Read them fresh first.
+        mujoco.mj_forward(world.m, world.d)
+        composite = ctx["robot"].composite_controller
+        composite.update_state()
+        for controller in composite.part_controllers.values():
+            controller.update(force=True)
+        composite.reset()
+        self._squeeze(world)  # the gripper's command range as every grasp sets it (the reset restored the model's)
 
     def _ctx(self, world: World) -> dict[str, Any]:
         if world.fidelity != "physics":
@@ -595,13 +609,18 @@ class PhysicsMotion(Motion):
         label: str,
         roll: bool = True,
         fingers: np.ndarray | None = None,
+        seed: np.ndarray | None = None,
     ):
         """Kinematic IK check of a reach from the robot's pose now: (roll, torso, arm q, grip R) or raise.
 
         ``fingers``: turn the last wrist joint (about the approach axis) so the fingers close along it.
+        ``seed``: start the solve from these arm joints instead of the arm's own.
         """
         m, d = world.m, world.d
         q0 = d.qpos.copy()
+        if seed is not None:
+            d.qpos[world._arm_qadr] = seed
+            mujoco.mj_kinematics(m, d)
         r = world.arm.solve(point, axis, roll=roll_range(world) if roll else (0.0, 0.0), label=label)
         sid = self._ctx(world)["site"]
         if fingers is not None:
@@ -641,6 +660,9 @@ class PhysicsMotion(Motion):
 
     def go_carry(self, world: World, home_xy: np.ndarray | None = None) -> None:
         """Back to the carry pose (base frame), torso down; the held object keeps its grasp orientation."""
+        if self._level_hold(world):
+            self._level_carry(world)
+            return
         ctx = self._ctx(world)
         lp, lR = ctx["carry"]
         hold_R = getattr(world, "_physics_hold_R", None)
@@ -657,13 +679,38 @@ class PhysicsMotion(Motion):
             self.move_grip(world, up, R, max_steps=self.pc(world)["arm"]["max_steps"] // 2)
         bp, bR = self._base_frame(world)
         self.move_grip(world, bp + bR @ lp, R, torso=0.0, roll=roll)
-        # then the carry posture itself, in joint space: every reach starts from the same arm posture
+        # then the carry posture itself, in joint space: every reach starts from the same arm posture;
+        # not for an object taken from the side: the posture points the hand down and would lay it on its side
         carry_q = np.asarray(world.cfg["robot"]["arm_carry_qpos"], dtype=float)
-        if float(np.max(np.abs(world.d.qpos[world._arm_qadr] - carry_q))) > 0.05:
+        if float(np.max(np.abs(world.d.qpos[world._arm_qadr] - carry_q))) > 0.05 and not self._level_hold(world):
             self.move_joints(world, carry_q, torso=0.0)
             if world.held is not None:
                 _, bR = self._base_frame(world)
                 world._physics_hold_R = bR.T @ self._grip_pose(world)[1]
+        self.hold(world, 2)
+
+    def _level_carry(self, world: World) -> None:
+        """Carry an object taken from the side with the hand level, so that it stays upright.
+
+        The carry posture points the hand down (the object would lie on its side), and the wrist holds
+        the hand level only high up: the grip goes to ``grasp.side_carry`` (base frame), straight up first
+        (out in front of the board it came from under), then in, along joint paths; the hand ends within
+        about 10 degrees of level.
+        """
+        gc = self.pc(world)["grasp"]
+        bp, bR = self._base_frame(world)
+        g, R = self._grip_pose(world)
+        point = bp + bR @ np.asarray(gc["side_carry"], dtype=float)
+        up = np.array([g[0], g[1], max(g[2], point[2])])
+        speed = self.pc(world)["arm"]["joint_approach_speed"]
+        forward = np.array([bR[0, 0], bR[1, 0], 0.0])
+        if up[2] > g[2] + 0.01:
+            self._joint_reach(world, up, R[:, 2], f"the {world.held} raised", roll=False, speed=speed, fingers=R[:, 0])
+        level = np.asarray(world.cfg["robot"]["arm_level_qpos"], dtype=float)  # the solve from the arm's own
+        # joints ends at the wrist's limit with the hand pointing half down
+        self._joint_reach(world, point, forward, f"the {world.held} carried", roll=False, fingers=R[:, 0], seed=level)
+        _, bR = self._base_frame(world)
+        world._physics_hold_R = bR.T @ self._grip_pose(world)[1]
         self.hold(world, 2)
 
     # -- contacts ----------------------------------------------------------------------------
@@ -927,10 +974,24 @@ class PhysicsMotion(Motion):
 
     @staticmethod
     def _corners(world: World, obj: str) -> np.ndarray:
-        """The corners (world) of the bounding boxes of ``obj``'s collision geoms, one row each."""
+        """The corners (world) of the bounding boxes of ``obj``'s collision geoms, one row each.
+
+        A sphere gives points on its surface instead (16 around, top and bottom), a mesh its vertices:
+        a turned box is up to 1.4 times as wide, and an apple (0.07 across) seemed too wide for the
+        open fingers.
+        """
         m, d = world.m, world.d
         pts = []
         for g in world.contact_geoms[obj]:
+            if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
+                r = float(m.geom_size[g, 0])
+                pts.extend(d.geom_xpos[g] + r * _SPHERE_DIRS)
+                continue
+            if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:  # its vertices (in the geom's frame)
+                k = int(m.geom_dataid[g])
+                v = m.mesh_vert[m.mesh_vertadr[k] : m.mesh_vertadr[k] + m.mesh_vertnum[k]]
+                pts.extend(d.geom_xpos[g] + v @ d.geom_xmat[g].reshape(3, 3).T)
+                continue
             c, h = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
             R = d.geom_xmat[g].reshape(3, 3)
             for sgn in np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).T.reshape(-1, 3):
@@ -997,9 +1058,10 @@ class PhysicsMotion(Motion):
         speed: float | None = None,
         stop: Callable[[], bool] | None = None,
         fingers: np.ndarray | None = None,
+        seed: np.ndarray | None = None,
     ) -> tuple[float, np.ndarray]:
-        """IK from the pose now, then a joint-space path there; returns (torso, grip orientation of the solution)."""
-        r, torso, q, R = self._plan(world, point, axis, label, roll=roll, fingers=fingers)
+        """IK from the pose now (or ``seed``), then a joint-space path there; returns (torso, grip orientation)."""
+        r, torso, q, R = self._plan(world, point, axis, label, roll=roll, fingers=fingers, seed=seed)
         self.move_joints(world, q, torso=torso, roll=r if roll else None, speed=speed, stop=stop)
         return torso, R
 
@@ -1175,6 +1237,10 @@ class PhysicsMotion(Motion):
         speed = self.pc(world)["arm"]["joint_approach_speed"]
         entry = self._in_front(world, reg, point)
         self._entry_point = entry
+        # pointing a little down: a level hand's forearm hangs below it and rested on the board's front
+        # edge, which stopped the probe lift (link 5 on the shelf's middle board)
+        pitch = math.radians(float(gc.get("side_pitch", 0.0)))
+        inward = math.cos(pitch) * inward + np.array([0.0, 0.0, -math.sin(pitch)])
         for _ in range(attempts):
             self._grip = -1.0
             self._joint_reach(world, entry, inward, f"in front of the {obj}", fingers=u)
@@ -1190,8 +1256,12 @@ class PhysicsMotion(Motion):
                 g, _ = self._grip_pose(world)
                 up = g + np.array([0.0, 0.0, gc["probe_lift"]])
                 self._joint_reach(world, up, inward, f"{obj} lifted", roll=False, speed=speed, fingers=u)
+                # the object must follow the hand: the forearm, level under a low board, may rest on the
+                # board's front edge and stop the hand short of the full probe lift (a can rose 18 of 30 mm)
+                hand = float(self._grip_pose(world)[0][2] - g[2])
+                rise = float(st.object_pos(world, obj)[2]) - z0
                 a, b = self._pad_contacts(world, {body})
-                ok = a and b and float(st.object_pos(world, obj)[2]) - z0 > 0.6 * gc["probe_lift"]
+                ok = a and b and hand > gc["side_min_lift"] and rise > 0.6 * hand
             if ok:
                 break
             self._gripper(world, close=False)
@@ -1256,6 +1326,14 @@ class PhysicsMotion(Motion):
         _, bR = self._base_frame(world)
         return bR @ world._physics_hold_R
 
+    def _level_hold(self, world: World) -> bool:
+        """The held object was taken from the side: it is carried and put down with the hand level, upright."""
+        return world.held is not None and self.grasp_kind == "side"
+
+    def _hold_axis(self, world: World) -> np.ndarray:
+        """The hand's approach axis for putting the held object down: down, or level as it was taken."""
+        return self._hold_R(world)[:, 2] if self._level_hold(world) else DOWN
+
     def _entry(self, world: World, pos: np.ndarray) -> np.ndarray | None:
         """For a spot inside a container: the grip point in front of its opening at the spot's height."""
         for name in st.CONTAINERS:
@@ -1283,7 +1361,7 @@ class PhysicsMotion(Motion):
         if drop is not None:
             pos, lift = drop[1], 0.0
         q0 = d.qpos.copy()
-        r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), DOWN, roll=roll_range(world))
+        r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), self._hold_axis(world), roll=roll_range(world))
         d.qpos[:] = q0
         mujoco.mj_kinematics(m, d)
         return r.ok(world.arm.tolerance)
@@ -1300,7 +1378,7 @@ class PhysicsMotion(Motion):
         goal = pos - off
         above = goal + np.array([0.0, 0.0, pc["lift"]])
         entry = self._entry(world, pos)
-        roll, torso, q_arm, _ = self._plan(world, above, DOWN, f"the spot for {obj}")
+        roll, torso, q_arm, _ = self._plan(world, above, self._hold_axis(world), f"the spot for {obj}")
         self._posture(world, q_arm)
         body = world.env.movable_body_ids[obj]
         if entry is not None:  # through the opening: in at the spot's height, then over the spot

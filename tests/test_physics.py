@@ -155,6 +155,13 @@ def test_a_shelf_grasp_in_a_later_episode_comes_in_from_the_front(world):
     motion = world.skills["goto"].motion
     torso = world.env.robots[0].part_controllers["torso"]
     assert abs(float(np.ravel(torso.goal_qpos)[0]) - motion._torso(world)) < 1e-3  # nothing left of the last episode
+    # nor of the hand's: the goal is where the hand is now, not where the last episode left it (the
+    # controllers' copies of the robot's state were stale at the reset, and a scene went differently
+    # after another one than in a fresh world)
+    arm = world.env.robots[0].part_controllers["right"]
+    goal = np.array(arm.goal_pos)
+    arm.update(force=True)
+    assert np.allclose(goal, arm.ref_pos, atol=1e-4), (goal, arm.ref_pos)
     do(world, ("goto", "bowl"), ("pickup", "bowl"))
     assert world.held == "bowl" and motion._entry_point is not None
 
@@ -162,7 +169,8 @@ def test_a_shelf_grasp_in_a_later_episode_comes_in_from_the_front(world):
 def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     """On the shelf's middle level the top board is 0.26 m over the cup's grasp point; a hand pointing
     down has link 6 about 0.3 m above the grip and met the board in front of the shelf. The hand
-    comes in level instead, fingers across the cup's foot, and carries it out."""
+    comes in level instead, fingers across the cup's foot, and carries it out, level: the carry posture
+    (hand pointing down) would lay it on its side, and it would be put down lying."""
     from sim.scene import SceneSpec
 
     spec = SceneSpec.load(world.spec_path)
@@ -173,9 +181,19 @@ def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
             o.under, o.on = None, "table"
     world.reset(spec)
     motion = world.skills["goto"].motion
+    body = world.env.movable_body_ids["cup"]
+
+    def axis() -> np.ndarray:
+        return world.d.xmat[body].reshape(3, 3)[:, 2].copy()
+
+    stood = axis()
     do(world, ("goto", "cup"), ("pickup", "cup"))
     assert world.held == "cup" and motion.grasp_kind == "side"
     assert st.object_pos(world, "cup")[2] > 0.9  # lifted clear of the shelf, in the carry pose
+    assert stood @ axis() > math.cos(math.radians(30))  # carried about as it stood (the top-down carry: 90)
+    do(world, ("goto", "table"), ("place", "table"))
+    assert world.held is None and ("on", "cup", "table") in world.predicates()
+    assert stood @ axis() > math.cos(math.radians(10))  # put down standing, not lying
 
 
 def test_reach_plans_roll_the_real_base_only_up_to_the_fixture(world):

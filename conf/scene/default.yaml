@@ -19,6 +19,7 @@ robot:
   footprint_radius: 0.35  # base clearance used by move/goto collision checks
   carry_offset: [0.0, 0.0, -0.06]  # held object's centre relative to the grip site
   arm_carry_qpos: [0.0, -0.6, 0.0, -2.6, 0.0, 2.0, 0.785]  # tucked behind the head camera's view
+  arm_level_qpos: [0.0, 0.3, 0.0, -1.5, 0.0, 3.37, 0.785]  # hand level, forward: the IK seed for a level carry
   ik:                     # fast fidelity's kinematic reaches (sim.arm.ArmIK)
     tolerance: 0.02       # m; a reach that ends farther from its target is TargetOutOfRange
     damping: 0.05         # damped least squares lambda
@@ -86,6 +87,9 @@ physics:
     side_room: 0.09       # m the grip point keeps from the fixture's side panels (the hand is 0.2 m across)
     side_low: 0.03        # m: the side grip's height above the object's bottom, at least (the hand's
     side_high: 0.05       # half-thickness over the board) and at most
+    side_min_lift: 0.012  # m the hand must rise in the side grasp's probe lift (the object then follows it)
+    side_pitch: 15        # degrees the side grasp's hand points down from level (its forearm clears the board)
+    side_carry: [0.45, 0.0, 1.2]  # m, base frame: where a side-held object is carried, hand level (upright)
     approach_speed: 0.15  # m/s descending and probing
     depth: 0.03           # m below the object's top where the fingers close
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
