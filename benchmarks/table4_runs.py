@@ -17,6 +17,8 @@ mixes commits says so.
 
 ``table`` prints per type how many missions have run, how many succeeded, the mean wall time, and
 the failed steps by status, for one or more OUT directories side by side with the paper's numbers.
+A type not yet complete is "running" while a ``run`` on this machine is at it (its process is
+alive; ``suites/<type>.running`` says which), else "stopped".
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import datetime
 import hashlib
 import json
 import os
+import socket
 import subprocess
 import sys
 from collections import Counter
@@ -159,12 +162,28 @@ def run(args: argparse.Namespace) -> int:
         if args.vision_dir:
             argv += ["--vision-dir", args.vision_dir]
         print(f"table4_runs: {t}: {len(rows)} of {n} missions done, running the rest", file=sys.stderr)
+        mark = sdir / f"{t}.running"  # in the git-ignored suites folder: `table` tells running from stopped
+        mark.write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname()}))
         try:
             beast(argv)
         except SystemExit as e:  # the CLI exits; 0 is a finished type, anything else stops the run
             if e.code not in (0, None):
                 return int(e.code) if isinstance(e.code, int) else 2
+        finally:
+            mark.unlink(missing_ok=True)
     return 0
+
+
+def _running(out: Path, t: str) -> bool:
+    """Whether a `run` on this machine is running type ``t`` into ``out`` now (its process is alive)."""
+    try:
+        mark = json.loads((out / "suites" / f"{t}.running").read_text())
+        if mark.get("host") != socket.gethostname():
+            return False
+        os.kill(int(mark["pid"]), 0)
+    except (OSError, ValueError, KeyError, TypeError):  # no mark, a damaged one, or its process is gone
+        return False
+    return True
 
 
 def table(args: argparse.Namespace) -> int:
@@ -198,7 +217,8 @@ def table(args: argparse.Namespace) -> int:
                         for step in turn.get("steps", []):
                             if step.get("status") not in (None, OK):
                                 fails[i][f"{step.get('action', '?')} {step['status']}"] += 1
-            cells.append(f"{100 * ok / len(rows):.1f} ({ok}/{len(rows)}){'' if complete else ', running'}")
+            state = "" if complete else ", running" if _running(o, t) else ", stopped"
+            cells.append(f"{100 * ok / len(rows):.1f} ({ok}/{len(rows)}){state}")
         p = (paper.get("by_type") or {}).get(PAPER_NAMES[t] or "", {})
         lines.append(f"| {t} | " + " | ".join(cells) + f" | {p.get('beast', '-')} | {p.get('vl_qa', '-')} |")
     cells = [f"**{100 * ok / n:.1f}** ({ok}/{n})" if n else "-" for ok, n, _ in totals]
