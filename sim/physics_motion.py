@@ -952,11 +952,18 @@ class PhysicsMotion(Motion):
             return np.array([p[0], p[1], top - foot * scale / 2]), radial
         if sym in RINGS:
             t = float(world.cfg["objects"][sym].get("t", 0.012)) if sym != "tape" else 0.012
-            radial = self._ring_face(world, obj, np.array([x - p[0], y - p[1], 0.0]))
             r = e.radius if sym != "mug" else float(world.cfg["objects"]["mug"]["r"])
-            point = p + radial * (r - t / 2)
-            point[2] = top - min(gc["depth"], 0.6 * e.height)
-            return point, radial
+            body = world.env.movable_body_ids[obj]
+            # the wall nearest the robot whose pinch keeps the 0.2 m hand off the rims and walls around
+            # (a tape near a sink's front rim: the hand stopped on the rim 11 cm above it)
+            faces = self._ring_faces(world, obj, np.array([x - p[0], y - p[1], 0.0]))
+            z = top - min(gc["depth"], 0.6 * e.height)
+            points = [np.array([*(p + f * (r - t / 2))[:2], z]) for f in faces]
+            k = next(
+                (i for i, (q, f) in enumerate(zip(points, faces, strict=True)) if self._hand_clear(world, q, f, body)),
+                0,
+            )
+            return points[k], faces[k]
         # the narrow horizontal side of the collision geoms' boxes
         pts = self._corners(world, obj)
         best, width = None, np.inf
@@ -999,14 +1006,14 @@ class PhysicsMotion(Motion):
         return np.array(pts)
 
     @staticmethod
-    def _ring_face(world: World, obj: str, towards: np.ndarray) -> np.ndarray:
-        """The outward normal of the ring's flat wall panel nearest the direction ``towards``.
+    def _ring_faces(world: World, obj: str, towards: np.ndarray) -> list[np.ndarray]:
+        """The outward normals of the ring's flat wall panels, the one nearest the direction ``towards`` first.
 
         A ring's wall is ``n`` flat boxes (sim.objects._ring: 8 for tape, 10 otherwise), box ``i``
         centred at angle 2 pi i / n in the object's frame. Pinching along that panel's normal puts
         both pads flat on its faces; along the bare direction to the robot they met it up to
         180/n degrees askew, on an edge or across a seam, and the wall slipped out in the probe lift.
-        A mug's panel 0 carries its handle, so the next panel is taken there.
+        A mug's panel 0 carries its handle, so it is never taken.
         """
         sym = instance_symbol(obj)
         n = 8 if sym == "tape" else 10
@@ -1014,11 +1021,38 @@ class PhysicsMotion(Motion):
         yaw = math.atan2(Rb[1, 0], Rb[0, 0])
         step = 2 * math.pi / n
         rel = _wrap(math.atan2(towards[1], towards[0]) - yaw) / step
-        k = round(rel)
-        if sym == "mug" and k % n == 0:
-            k = 1 if rel >= 0 else -1
-        a = yaw + step * k
-        return np.array([math.cos(a), math.sin(a), 0.0])
+        ks = sorted(range(n), key=lambda k: (abs(_wrap((k - rel) * step)), k))
+        return [
+            np.array([math.cos(yaw + step * k), math.sin(yaw + step * k), 0.0])
+            for k in ks
+            if not (sym == "mug" and k == 0)
+        ]
+
+    def _hand_clear(self, world: World, point: np.ndarray, u: np.ndarray, body: int) -> bool:
+        """Whether a hand pointing down, its grip at ``point`` and its fingers closing along ``u``, is
+        clear of the fixtures around: rays straight down at the hand's two ends (``grasp.hand_half``
+        along ``u``) and at its front and back find no surface between ``grasp.hand_clearance`` and
+        ``grasp.hand_height`` above the grip (a sink's rim, a wall beside the object, a board above)."""
+        gc = self.pc(world)["grasp"]
+        m, d = world.m, world.d
+        robot = self._ctx(world)["robot_bodies"]
+        v = np.cross(np.array([0.0, 0.0, 1.0]), u)
+        half = float(gc["hand_half"])
+        geom = np.zeros(1, dtype=np.int32)
+        for off in (u * half, -u * half, v * 0.04, -v * 0.04):
+            start = np.array(point, dtype=float) + off
+            start[2] = point[2] + gc["hand_height"]
+            exclude = body
+            while True:
+                dist = mujoco.mj_ray(m, d, start, np.array([0.0, 0.0, -1.0]), None, 1, exclude, geom)
+                if dist < 0 or start[2] - dist < point[2] + gc["hand_clearance"]:
+                    break  # nothing, or only below the hand
+                hit = int(m.geom_bodyid[geom[0]])
+                if hit not in robot and m.geom_contype[geom[0]] + m.geom_conaffinity[geom[0]] > 0:
+                    return False
+                start = start - np.array([0.0, 0.0, dist + 1e-4])  # a robot or visual-only geom: past it
+                exclude = hit
+        return True
 
     def _front_entry(self, world: World, obj: str, point: np.ndarray) -> np.ndarray | None:
         """For an object under an overhang (a shelf level; inside a cabinet or fridge: ``grasp.front_entry``):

@@ -196,6 +196,29 @@ def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     assert stood @ axis() > math.cos(math.radians(10))  # put down standing, not lying
 
 
+def test_a_ring_by_the_sink_rim_is_pinched_where_the_hand_clears_the_rim(world):
+    """A tape by the sink's front rim (pickup_deliver-009): pinched on the wall nearest the robot, the
+    0.2 m hand stopped on the rim 11 cm above the tape. The wall is now one where rays under the
+    hand's ends find no rim."""
+    from sim.scene import ObjectSpec, SceneSpec
+
+    spec = SceneSpec.load(world.spec_path)
+    spec.objects.append(ObjectSpec(id="tape", on="sink", xy=[0.75, 0.0]))
+    world.reset(spec)
+    do(world, ("goto", "tape"))
+    motion = world.skills["goto"].motion
+    x, y, _ = world.base_pose()
+    p = st.object_pos(world, "tape")
+    body = world.env.movable_body_ids["tape"]
+    nearest = motion._ring_faces(world, "tape", np.array([x - p[0], y - p[1], 0.0]))[0]
+    point, u = motion._grasp_target(world, "tape")
+    at_nearest = np.array([*(p + nearest * float(np.linalg.norm((point - p)[:2])))[:2], point[2]])
+    assert not motion._hand_clear(world, at_nearest, nearest, body)  # the wall facing the robot: on the rim
+    assert motion._hand_clear(world, point, u, body) and float(u @ nearest) < 0.9
+    do(world, ("pickup", "tape"))
+    assert world.held == "tape"
+
+
 def test_reach_plans_roll_the_real_base_only_up_to_the_fixture(world):
     """The IK may roll the base along its heading; in physics only as far as the base's real
     footprint box stays out of the fixture in front (the clearance circle allows more)."""

@@ -89,6 +89,9 @@ physics:
     side_high: 0.05       # half-thickness over the board) and at most
     side_min_lift: 0.012  # m the hand must rise in the side grasp's probe lift (the object then follows it)
     side_pitch: 15        # degrees the side grasp's hand points down from level (its forearm clears the board)
+    hand_half: 0.1        # m: half the hand's length along the fingers' closing line (a ring's wall is
+    hand_clearance: 0.04  # pinched where nothing stands higher than this above the grip under either end)
+    hand_height: 0.3      # m above the grip that the hand and wrist take up (link 6)
     side_carry: [0.45, 0.0, 1.2]  # m, base frame: where a side-held object is carried, hand level (upright)
     approach_speed: 0.15  # m/s descending and probing
     depth: 0.03           # m below the object's top where the fingers close
