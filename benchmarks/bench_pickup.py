@@ -39,6 +39,20 @@ def _up(world: World, obj: str) -> np.ndarray:
     return world.d.xmat[world.env.movable_body_ids[obj]].reshape(3, 3)[:, 2].copy()
 
 
+def turned(world: World, obj: str, up0: np.ndarray) -> float:
+    """Degrees between the object's up axis now and ``up0`` (its ``_up`` before)."""
+    return float(np.degrees(np.arccos(np.clip(up0 @ _up(world, obj), -1, 1))))
+
+
+def report(tally: dict[str, list[int]], heading: str, done: str, seconds: float) -> None:
+    """The success count over all tries, then a Markdown table per object class: tries and ``done``."""
+    n, k = sum(v[0] for v in tally.values()), sum(v[1] for v in tally.values())
+    print(f"\n{heading}: {k}/{n}, {seconds:.0f} s\n")
+    print(f"| object | attempts | {done} |\n|---|---|---|")
+    for sym, (a, b) in sorted(tally.items()):
+        print(f"| {sym} | {a} | {b} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--first-seed", type=int, default=0)
@@ -88,23 +102,13 @@ def main() -> None:
             r = world.execute([("pickup", obj)])[0]
             tally[instance_symbol(obj)][0] += 1
             tally[instance_symbol(obj)][1] += r.success
-            tilt = (
-                f", carried {np.degrees(np.arccos(np.clip(up0 @ _up(world, obj), -1, 1))):.0f} deg off"
-                if r.success
-                else ""
-            )
+            tilt = f", carried {turned(world, obj, up0):.0f} deg off" if r.success else ""
             print(
                 f"seed {seed} {obj} on {support[1]}: {r.status} ({r.message}{tilt}) {time.perf_counter() - t0:.1f} s",
                 flush=True,
             )
-    n, k = sum(v[0] for v in tally.values()), sum(v[1] for v in tally.values())
-    print(
-        f"\nPickups in physics fidelity, seeds {args.first_seed}..{args.first_seed + args.scenes - 1}: "
-        f"{k}/{n}, {time.perf_counter() - t_all:.0f} s\n"
-    )
-    print("| object | attempts | held |\n|---|---|---|")
-    for sym, (a, b) in sorted(tally.items()):
-        print(f"| {sym} | {a} | {b} |")
+    seeds = f"{args.first_seed}..{args.first_seed + args.scenes - 1}"
+    report(tally, f"Pickups in physics fidelity, seeds {seeds}", "held", time.perf_counter() - t_all)
 
 
 if __name__ == "__main__":

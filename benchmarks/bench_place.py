@@ -23,9 +23,8 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import numpy as np  # noqa: E402
 from bench_physics import add_overrides, on_open_surfaces, scene_config  # noqa: E402
-from bench_pickup import _up  # noqa: E402
+from bench_pickup import _up, report, turned  # noqa: E402
 
 from sim import state as st  # noqa: E402
 from sim.objects import instance_symbol  # noqa: E402
@@ -65,20 +64,16 @@ def main() -> None:
             tally[instance_symbol(obj)][0] += 1
             tally[instance_symbol(obj)][1] += ok
             last = out[-1] if ok else next(r for r in out if not r.success)
-            tilt = np.degrees(np.arccos(np.clip(up0 @ _up(world, obj), -1, 1)))
+            tilt = turned(world, obj, up0)
             print(
                 f"seed {seed} {obj} ({kind} grasp): {last.action} {last.status} ({last.message}), "
                 f"{tilt:.0f} deg from how it stood, {time.perf_counter() - t0:.1f} s",
                 flush=True,
             )
-    n, k = sum(v[0] for v in tally.values()), sum(v[1] for v in tally.values())
-    print(
-        f"\nPlaced onto the {args.onto} in physics fidelity, seeds {args.first_seed}.."
-        f"{args.first_seed + args.scenes - 1}: {k}/{n}, {time.perf_counter() - t_all:.0f} s\n"
+    seeds = f"{args.first_seed}..{args.first_seed + args.scenes - 1}"
+    report(
+        tally, f"Placed onto the {args.onto} in physics fidelity, seeds {seeds}", "placed", time.perf_counter() - t_all
     )
-    print("| object | tries | placed |\n|---|---|---|")
-    for sym, (a, b) in sorted(tally.items()):
-        print(f"| {sym} | {a} | {b} |")
 
 
 if __name__ == "__main__":

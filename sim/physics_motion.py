@@ -660,7 +660,7 @@ class PhysicsMotion(Motion):
 
     def go_carry(self, world: World, home_xy: np.ndarray | None = None) -> None:
         """Back to the carry pose (base frame), torso down; the held object keeps its grasp orientation."""
-        if self._level_hold(world):
+        if self._level_hold(world):  # the carry posture points the hand down: it would lay the object on its side
             self._level_carry(world)
             return
         ctx = self._ctx(world)
@@ -679,10 +679,9 @@ class PhysicsMotion(Motion):
             self.move_grip(world, up, R, max_steps=self.pc(world)["arm"]["max_steps"] // 2)
         bp, bR = self._base_frame(world)
         self.move_grip(world, bp + bR @ lp, R, torso=0.0, roll=roll)
-        # then the carry posture itself, in joint space: every reach starts from the same arm posture;
-        # not for an object taken from the side: the posture points the hand down and would lay it on its side
+        # then the carry posture itself, in joint space: every reach starts from the same arm posture
         carry_q = np.asarray(world.cfg["robot"]["arm_carry_qpos"], dtype=float)
-        if float(np.max(np.abs(world.d.qpos[world._arm_qadr] - carry_q))) > 0.05 and not self._level_hold(world):
+        if float(np.max(np.abs(world.d.qpos[world._arm_qadr] - carry_q))) > 0.05:
             self.move_joints(world, carry_q, torso=0.0)
             if world.held is not None:
                 _, bR = self._base_frame(world)
@@ -1034,24 +1033,13 @@ class PhysicsMotion(Motion):
         along ``u``) and at its front and back find no surface between ``grasp.hand_clearance`` and
         ``grasp.hand_height`` above the grip (a sink's rim, a wall beside the object, a board above)."""
         gc = self.pc(world)["grasp"]
-        m, d = world.m, world.d
-        robot = self._ctx(world)["robot_bodies"]
         v = np.cross(np.array([0.0, 0.0, 1.0]), u)
-        half = float(gc["hand_half"])
-        geom = np.zeros(1, dtype=np.int32)
-        for off in (u * half, -u * half, v * 0.04, -v * 0.04):
+        for off in (u * gc["hand_half"], -u * gc["hand_half"], v * 0.04, -v * 0.04):
             start = np.array(point, dtype=float) + off
             start[2] = point[2] + gc["hand_height"]
-            exclude = body
-            while True:
-                dist = mujoco.mj_ray(m, d, start, np.array([0.0, 0.0, -1.0]), None, 1, exclude, geom)
-                if dist < 0 or start[2] - dist < point[2] + gc["hand_clearance"]:
-                    break  # nothing, or only below the hand
-                hit = int(m.geom_bodyid[geom[0]])
-                if hit not in robot and m.geom_contype[geom[0]] + m.geom_conaffinity[geom[0]] > 0:
-                    return False
-                start = start - np.array([0.0, 0.0, dist + 1e-4])  # a robot or visual-only geom: past it
-                exclude = hit
+            z = self._surface_z(world, start, False, body)
+            if z is not None and z >= point[2] + gc["hand_clearance"]:
+                return False
         return True
 
     def _front_entry(self, world: World, obj: str, point: np.ndarray) -> np.ndarray | None:
@@ -1316,25 +1304,31 @@ class PhysicsMotion(Motion):
         n = max(1, math.ceil(float(np.linalg.norm(b - a)) / self.pc(world)["grasp"].get("entry_leg", 0.05)))
         return [a + (b - a) * (k / n) for k in range(1, n + 1)]
 
+    def _surface_z(self, world: World, start: np.ndarray, up: bool, body: int) -> float | None:
+        """The height of the first fixture surface on a vertical ray from ``start`` (up or down; None:
+        none), skipping the object ``body``, the robot and visual-only geoms."""
+        m, d = world.m, world.d
+        robot = self._ctx(world)["robot_bodies"]
+        step = np.array([0.0, 0.0, 1.0 if up else -1.0])
+        start = np.array(start, dtype=float)
+        geom = np.zeros(1, dtype=np.int32)
+        exclude = body
+        while True:
+            dist = mujoco.mj_ray(m, d, start, step, None, 1, exclude, geom)
+            if dist < 0:
+                return None
+            hit = int(m.geom_bodyid[geom[0]])
+            if hit not in robot and m.geom_contype[geom[0]] + m.geom_conaffinity[geom[0]] > 0:
+                return float(start[2] + step[2] * dist)
+            start = start + step * (dist + 1e-4)  # a robot or visual-only geom: past it
+            exclude = hit
+
     def _ceiling(self, world: World, point: np.ndarray, body: int) -> float | None:
         """The height of the first fixture surface straight above ``point`` (None: open above, as far as
         the hand would go), from a ray that skips the object itself and the robot."""
         gc = self.pc(world)["grasp"]
-        m, d = world.m, world.d
-        robot = self._ctx(world)["robot_bodies"]
-        start = np.array(point, dtype=float)
-        reach = gc["pre_height"] + gc["overhead_clearance"]
-        geom = np.zeros(1, dtype=np.int32)
-        exclude = body
-        while True:
-            dist = mujoco.mj_ray(m, d, start, np.array([0.0, 0.0, 1.0]), None, 1, exclude, geom)
-            if dist < 0 or start[2] + dist - point[2] > reach:
-                return None
-            hit = int(m.geom_bodyid[geom[0]])
-            if hit not in robot and m.geom_contype[geom[0]] + m.geom_conaffinity[geom[0]] > 0:
-                return float(start[2] + dist)
-            start = start + np.array([0.0, 0.0, dist + 1e-4])  # a robot or visual-only geom: past it
-            exclude = hit
+        z = self._surface_z(world, point, True, body)
+        return None if z is None or z - point[2] > gc["pre_height"] + gc["overhead_clearance"] else z
 
     def _lift(self, world: World, dz: float, R: np.ndarray, obj: str, joint: bool) -> None:
         """Raise the grip ``dz`` straight up: along a joint-space path with ``joint`` (as the descent
