@@ -334,7 +334,8 @@ def _color_changer(symbol: str, dims: dict, rgba) -> Fixture:
 
 
 def _sink(symbol: str, dims: dict, rgba) -> Fixture:
-    """A counter block with a basin (the ``surface``), a tap and a water column shown when running."""
+    """A counter block with a basin (the ``surface``), a tap with a lever (its ``press`` switch) and a water
+    column shown when running."""
     w, d, h, t = dims["width"], dims["depth"], dims["height"], dims["wall"]
     bw, bd, bh = dims["basin_width"], dims["basin_depth"], dims["basin_height"]
     x = Mjcf(symbol)
@@ -350,11 +351,14 @@ def _sink(symbol: str, dims: dict, rgba) -> Fixture:
         x.box((0, 0, zb + t / 2), (bd / 2, bw / 2, t / 2), METAL, "basin"),
         x.geom("capsule", (-d / 2 + 0.06, 0, h + 0.12), (0.015, 0.12), METAL, "tap_post"),
         x.geom("capsule", (-d / 2 + 0.14, 0, h + 0.24), (0.012, 0.08), METAL, "tap_spout", extra='euler="0 1.5708 0"'),
+        # the tap's lever stands on the spout, in front of the post: the switch a fingertip pushes (the
+        # post's top, 0.54 m behind the sink's front, is out of the arm's reach from a real base pose)
+        x.geom("capsule", (-d / 2 + 0.17, 0, h + 0.285), (0.008, 0.03), METAL, "tap_lever"),
         x.cyl(
             (-d / 2 + 0.21, 0, h + 0.1), 0.012, 0.13, (0.3, 0.5, 1.0, 0.0), "water", extra='contype="0" conaffinity="0"'
         ),
         Mjcf.site("surface", (0, 0, zb + t + (bh + 0.1) / 2), (bd / 2 - 0.03, bw / 2 - 0.03, (bh + 0.1) / 2)),
-        Mjcf.site("press", (-d / 2 + 0.06, 0, h + 0.24)),
+        Mjcf.site("press", (-d / 2 + 0.17, 0, h + 0.285)),
     ]
     xml = x.document("".join(parts), (d / 2, w / 2, (h + 0.3) / 2), 0.0)
     return Fixture(symbol, xml, (w, d, h), {}, {}, ("surface",), ("body", "body_l", "body_r", "body_f", "body_b"))

@@ -274,6 +274,27 @@ def test_toggle_presses_a_button_and_fill_clean_pour(world):
     assert ("filled", "mug") in p and ("cleaned", "mug") in p and ("holding", "mug") in p
 
 
+def test_the_tap_is_switched_by_its_lever_from_where_the_base_stands(world):
+    """The tap's switch is the lever on its spout, in reach of a base stopped at the sink's front (the
+    post's top, 0.54 m behind that front, was 5 cm out of reach in every sink mission of Table 4)."""
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "sink"))
+    lever = world.m.geom(world.env.fixtures["sink"].name_of("tap_lever")).id
+    point = world.target_point("sink")
+    assert np.linalg.norm(world.d.geom_xpos[lever] - point) < 1e-6
+    touched = []
+    near = motion._hand_contact_near
+    motion._hand_contact_near = lambda w, p, r: touched.append(near(w, p, r)) or touched[-1]
+    try:
+        do(world, ("toggle", "sink"))
+    finally:
+        del motion._hand_contact_near
+    assert any(touched) and ("on", "sink") in world.predicates()
+    do(world, ("toggle", "sink"))
+    assert ("on", "sink") not in world.predicates()
+
+
 def test_open_follows_the_door_arc(world):
     world.reset(world.spec_path)
     do(world, ("goto", "fridge"), ("open", "fridge"))
