@@ -4,7 +4,8 @@
 
 For every seeded scene, up to ``--per-scene`` accessible objects on open surfaces other than
 ``--onto`` (sorted by name) are each tried from a fresh reset: ``goto`` and ``pickup`` the object
-(a failure there is reported and not counted), then ``goto`` and ``place`` onto ``--onto``. Prints one
+(a failure there is reported and not counted), then ``goto`` and ``place`` onto ``--onto`` (into it,
+for a container: the scene then has its door or drawer open from the start). Prints one
 line per try (seed, object, how it was grasped, the place's status and message, how far the object
 is turned from how it stood, wall time) and the count per object class as Markdown.
 """
@@ -12,6 +13,7 @@ is turned from how it stood, wall time) and the count per object class as Markdo
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import sys
 import time
@@ -48,9 +50,14 @@ def main() -> None:
     t_all = time.perf_counter()
     for seed in range(args.first_seed, args.first_seed + args.scenes):
         world.reset(seed)
+        scene = seed
+        if world.onto.is_afforded("open", args.onto):  # a container: its door or drawer open from the start
+            scene = copy.deepcopy(world.spec)
+            scene.fixtures[args.onto].open = True
+            world.reset(scene)
         objs = [o for o in on_open_surfaces(world) if st.location_of(world, o)[1] != args.onto][: args.per_scene]
         for obj in objs:
-            world.reset(seed)
+            world.reset(scene)
             t0 = time.perf_counter()
             up0 = _up(world, obj)
             got = world.execute([("goto", obj), ("pickup", obj)])

@@ -250,17 +250,23 @@ def _drawer(symbol: str, dims: dict, rgba) -> Fixture:
         x.box((0, w / 2 - t / 2, z_drawer + (dh + t) / 2), (d / 2, t / 2, (dh + t) / 2), rgba, "body_right"),
     ]
     iw, idp = w - 2 * t - 0.01, d - 2 * t
+    gap = 0.003  # the tray rides on its slide clear of the chest (it sat in its top and side boards: stuck)
     tray = [
-        f'<body name="tray" pos="{t / 2:.4g} 0 {z_drawer:.4g}">',
+        f'<body name="tray" pos="{t / 2:.4g} 0 {z_drawer + gap:.4g}">',
         f'<joint name="tray_slide" type="slide" axis="1 0 0" range="0 {dims["travel"]}" damping="10" '
         f'frictionloss="2" limited="true"/>',
         x.box((0, 0, t / 2), (idp / 2, iw / 2, t / 2), rgba, "tray_bottom"),
-        x.box((idp / 2 - t / 2, 0, dh / 2 + t / 2), (t / 2, w / 2 - 0.004, dh / 2 + t / 2), rgba, "tray_front"),
-        x.box((-idp / 2 + t / 2, 0, dh / 2), (t / 2, iw / 2, dh / 2), rgba, "tray_back"),
-        x.box((0, -iw / 2 + t / 2, dh / 2), (idp / 2, t / 2, dh / 2), rgba, "tray_left"),
-        x.box((0, iw / 2 - t / 2, dh / 2), (idp / 2, t / 2, dh / 2), rgba, "tray_right"),
-        x.box((idp / 2 + 0.02, 0, dh / 2), (0.012, 0.06, 0.01), METAL, "pull_handle"),
-        Mjcf.site("handle", (idp / 2 + 0.03, 0, dh / 2)),
+        x.box((idp / 2 - t / 2, 0, dh / 2 - gap), (t / 2, w / 2 - t - gap, dh / 2 - gap), rgba, "tray_front"),
+        x.box((-idp / 2 + t / 2, 0, dh / 2 - gap), (t / 2, iw / 2, dh / 2 - gap), rgba, "tray_back"),
+        x.box((0, -iw / 2 + t / 2, dh / 2 - gap), (idp / 2, t / 2, dh / 2 - gap), rgba, "tray_left"),
+        x.box((0, iw / 2 - t / 2, dh / 2 - gap), (idp / 2, t / 2, dh / 2 - gap), rgba, "tray_right"),
+        # a knob on a stem, pointing out of the front (its long axis is horizontal: the explorer reads
+        # a drawer from it): the fingers close across its head sideways, so the hand (0.2 m along its
+        # closing line) lies level under the top board; a horizontal pull bar, closed on vertically,
+        # stood the hand upright and it met the board 9 cm above the bar first
+        x.cyl((idp / 2 + 0.014, 0, dh / 2), 0.008, 0.014, METAL, "pull_handle_stem", extra='euler="0 1.5708 0"'),
+        x.cyl((idp / 2 + 0.04, 0, dh / 2), 0.018, 0.012, METAL, "pull_handle", extra='euler="0 1.5708 0"'),
+        Mjcf.site("handle", (idp / 2 + 0.045, 0, dh / 2)),  # the fingers close over most of the head
         Mjcf.site("inside", (0, 0, t + (dh - t) / 2), (idp / 2 - 1.5 * t, iw / 2 - 1.5 * t, (dh - t) / 2)),
         "</body>",
     ]

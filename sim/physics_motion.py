@@ -46,7 +46,10 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   from the joint's axis and origin in the model. A door or drawer carries the robot with it (the
   base follows the part's rigid motion: an orbit about the hinge, a shift along the slide, the arm
   holding its posture); afterwards the base goes round the open leaf back to where it started.
-  Closing starts by driving to where that motion puts the robot for the door's angle now. The
+  Closing starts by driving to where that motion puts the robot for the door's angle now. A
+  drawer is not taken to close it: the closed fingertips are put against its bar and the base
+  pushes it shut (the free tray slid away from the open fingers). The reach to a drawer's bar ends
+  with the OSC when the base stopped short of the IK's roll (``grasp.handle_tolerance``). The
   joint must end past the third-of-travel threshold (``state.is_open``), else
   ``TargetInaccessible``; a hand that holds an object cannot take a handle
   (``AlreadyHoldingObject``).
@@ -1097,11 +1100,14 @@ class PhysicsMotion(Motion):
         pre: np.ndarray,
         axis: np.ndarray | None = None,
         joint: bool = False,
+        finish: bool = False,
     ) -> bool:
         """Open, go to ``pre`` then ``point``, close; True when both pads touch ``bodies`` and the hand is stopped.
 
         With ``axis`` (a sideways approach: handles) both legs are joint-space paths to IK postures;
         top-down, they are too with ``joint``, else the OSC moves the grip with orientation ``R``.
+        ``finish`` (a drawer's bar): the last leg may roll the base too, and the OSC makes up what the
+        base left short.
         """
         gc = self.pc(world)["grasp"]
         self._grip = -1.0
@@ -1109,7 +1115,12 @@ class PhysicsMotion(Motion):
             u = R[:, 0]
             self._joint_reach(world, pre, axis, f"before {label}", fingers=u)
             speed = self.pc(world)["arm"]["joint_approach_speed"]
-            self._joint_reach(world, point, axis, label, roll=False, speed=speed, fingers=u)
+            self._joint_reach(world, point, axis, label, roll=finish, speed=speed, fingers=u)
+            g, Rg = self._grip_pose(world)
+            if finish and float(np.linalg.norm(g - point)) > gc["handle_tolerance"]:
+                # the base stops a little short of the roll the IK asked for (1 to 2 cm, along the
+                # approach: the pads then closed in front of a drawer's bar); the OSC makes it up
+                self.move_grip(world, point, Rg, speed=gc["approach_speed"])
         elif joint:
             # both legs as joint-space paths to IK postures with the fingers as R has them: the OSC sags
             # and swerves with the arm stretched far out (12 cm off above a counter's back corner)
@@ -1499,18 +1510,11 @@ class PhysicsMotion(Motion):
         Rf = world.d.xmat[world.env.fixture_body_ids[fixture]].reshape(3, 3)
         jid = m.joint(joint).id
         normal = Rf[:, 0].copy()
-        if m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE:
-            # a drawer's pull bar is horizontal and low: fingers close vertically, the hand tilted down onto it
-            tilt = math.radians(self.pc(world)["articulation"]["drawer_tilt_deg"])
-            z = -normal * math.cos(tilt) - np.array([0.0, 0.0, 1.0]) * math.sin(tilt)
-            x = np.cross(z, np.cross(np.array([0.0, 0.0, 1.0]), z))
-            x /= max(np.linalg.norm(x), 1e-9)
-            return np.column_stack([x, np.cross(z, x), z]), -z
         if abs(float(world.d.xaxis[jid][2])) > 0.9:  # a door: its face turns with it
             normal = Rb[:, 0].copy()
             normal[2] = 0.0
             normal /= max(np.linalg.norm(normal), 1e-9)
-        x = Rb[:, 1].copy()  # door bar (vertical) and lever (along the normal): across, horizontally
+        x = Rb[:, 1].copy()  # door bar (vertical), drawer knob and lever (along the normal): across, horizontally
         x[2] = 0.0
         x /= max(np.linalg.norm(x), 1e-9)
         z = -normal
@@ -1566,19 +1570,39 @@ class PhysicsMotion(Motion):
                 self._go(world, wp)
             self._drive(world, orbit)
         body = int(m.jnt_bodyid[jid])
-        for _ in range(max(1, int(ac.get("attempts", 1)))):
+        if m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE and abs(value - spec.closed) < abs(start - spec.closed):
+            # a drawer is pushed shut, the closed fingertips against its bar: it slides freely, and it
+            # slid away from the open fingers coming to take the bar
             point, pre, R0, normal = self.handle_target(world, joint, site)
+            point = point + normal * ac["depth"]  # on the bar's face, not in it
             self._plan(world, point, -normal, site)
             self._plan(world, pre, -normal, f"before {site}")
-            if self._take(world, {body}, point, R0, site, pre, axis=-normal):
-                break
-            self._grip = -1.0  # open and back off to the pre-grasp pose, then the same approach again
-            g, _ = self._grip_pose(world)
-            self.move_grip(world, g + normal * ac["pre_distance"], R0)
+            self._gripper(world, close=True)
+            self._joint_reach(world, pre, -normal, f"before {site}", fingers=R0[:, 0])
+            self._joint_reach(
+                world,
+                point,
+                -normal,
+                site,
+                speed=self.pc(world)["arm"]["joint_approach_speed"],
+                fingers=R0[:, 0],
+                stop=lambda: self._hand_touches(world, {body}),
+            )
         else:
-            self._let_go(world, R0, normal, np.array(home[:2]))
-            raise Failure("TargetOutOfRange", f"the gripper could not take {site} (no two-finger hold)")
-        self._weld(world, body, torque=False)  # assist: only after the two-finger hold
+            for _ in range(max(1, int(ac.get("attempts", 1)))):
+                point, pre, R0, normal = self.handle_target(world, joint, site)
+                self._plan(world, point, -normal, site)
+                self._plan(world, pre, -normal, f"before {site}")
+                slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
+                if self._take(world, {body}, point, R0, site, pre, axis=-normal, finish=slide):
+                    break
+                self._grip = -1.0  # open and back off to the pre-grasp pose, then the same approach again
+                g, _ = self._grip_pose(world)
+                self.move_grip(world, g + normal * ac["pre_distance"], R0)
+            else:
+                self._let_go(world, R0, normal, np.array(home[:2]))
+                raise Failure("TargetOutOfRange", f"the gripper could not take {site} (no two-finger hold)")
+            self._weld(world, body, torque=False)  # assist: only after the two-finger hold
         self._moving = int(adr)
         g0, Rg0 = self._grip_pose(world)
         b0 = world.base_pose()

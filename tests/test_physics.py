@@ -302,6 +302,28 @@ def test_open_follows_the_door_arc(world):
     assert q < -0.55 and ("open", "fridge") in world.predicates()
 
 
+def test_a_drawer_is_pulled_open_by_its_bar_and_pushed_shut(world):
+    """The tray slides freely (it sat in the chest's boards: 100 N did not move it), the hand comes level
+    onto its bar, which stands off the front (flush with it, the tilted hand met the top board first),
+    and pulls it open with the assist; closing pushes it with the closed fingertips, nothing welded."""
+    world.reset(world.spec_path)
+    joint = world.env.fixtures["drawer"].name_of("tray_slide")
+    motion = world.skills["goto"].motion
+    welds = []
+    track = motion._track_base
+    motion._track_base = lambda *a, **k: welds.append(bool(world.d.eq_active.any())) or track(*a, **k)
+    try:
+        do(world, ("goto", "drawer"), ("open", "drawer"))
+        opened, pulled = float(world.d.joint(joint).qpos[0]), list(welds)
+        welds.clear()
+        do(world, ("close", "drawer"))
+    finally:
+        del motion._track_base
+    assert opened > 0.2 and all(pulled) and pulled
+    assert float(world.d.joint(joint).qpos[0]) < 0.1 and welds and not any(welds)
+    assert ("closed", "drawer") in world.predicates()
+
+
 def st_pos(world, obj):
     from sim import state as st
 

@@ -94,6 +94,7 @@ physics:
     hand_height: 0.3      # m above the grip that the hand and wrist take up (link 6)
     side_carry: [0.45, 0.0, 1.2]  # m, base frame: where a side-held object is carried, hand level (upright)
     approach_speed: 0.15  # m/s descending and probing
+    handle_tolerance: 0.006  # m: a reach to a drawer's bar that ends farther off is finished by the OSC
     depth: 0.03           # m below the object's top where the fingers close
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
     max_width: 0.072      # m: widest side the open fingers (0.08) go around
@@ -125,7 +126,6 @@ physics:
     attempts: 2           # handle grasp tries before TargetOutOfRange
     max_steps: 30         # control steps per waypoint
     tolerance: 0.02       # m: a waypoint is reached within this
-    drawer_tilt_deg: 35   # the hand comes down onto a drawer's low pull bar at this angle
     approach_run: 0.6     # m of straight run back into the start pose after a door or drawer
     round_edge: 0.8       # m beyond an open leaf's free edge where the base goes round it
     back_off: 0.3         # m the base backs away from the leaf after letting go
