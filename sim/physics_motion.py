@@ -47,8 +47,8 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   base follows the part's rigid motion: an orbit about the hinge, a shift along the slide, the arm
   holding its posture); afterwards the base goes round the open leaf back to where it started.
   Closing starts by driving to where that motion puts the robot for the door's angle now. A
-  drawer is not taken to close it: the closed fingertips are put against its bar and the base
-  pushes it shut (the free tray slid away from the open fingers). The reach to a drawer's bar ends
+  drawer is not taken to close it: the closed fingertips are put against its knob and the base
+  pushes it shut (the free tray slid away from the open fingers). The reach to a drawer's knob ends
   with the OSC when the base stopped short of the IK's roll (``grasp.handle_tolerance``). The
   joint must end past the third-of-travel threshold (``state.is_open``), else
   ``TargetInaccessible``; a hand that holds an object cannot take a handle
@@ -1106,7 +1106,7 @@ class PhysicsMotion(Motion):
 
         With ``axis`` (a sideways approach: handles) both legs are joint-space paths to IK postures;
         top-down, they are too with ``joint``, else the OSC moves the grip with orientation ``R``.
-        ``finish`` (a drawer's bar): the last leg may roll the base too, and the OSC makes up what the
+        ``finish`` (a drawer's knob): the last leg may roll the base too, and the OSC makes up what the
         base left short.
         """
         gc = self.pc(world)["grasp"]
@@ -1119,7 +1119,7 @@ class PhysicsMotion(Motion):
             g, Rg = self._grip_pose(world)
             if finish and float(np.linalg.norm(g - point)) > gc["handle_tolerance"]:
                 # the base stops a little short of the roll the IK asked for (1 to 2 cm, along the
-                # approach: the pads then closed in front of a drawer's bar); the OSC makes it up
+                # approach: the pads then closed in front of a drawer's knob); the OSC makes it up
                 self.move_grip(world, point, Rg, speed=gc["approach_speed"])
         elif joint:
             # both legs as joint-space paths to IK postures with the fingers as R has them: the OSC sags
@@ -1561,7 +1561,8 @@ class PhysicsMotion(Motion):
         spec = fx.joint_specs_local[joint.removeprefix(fx.naming_prefix)]
         home = world.base_pose()
         start = float(d.qpos[adr])
-        carries = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE or abs(float(d.xaxis[jid][2])) > 0.9
+        slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
+        carries = slide or abs(float(d.xaxis[jid][2])) > 0.9
         if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
             # world.approach_pose is the pose in front of the closed part; carry it to the part now
             Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
@@ -1570,11 +1571,11 @@ class PhysicsMotion(Motion):
                 self._go(world, wp)
             self._drive(world, orbit)
         body = int(m.jnt_bodyid[jid])
-        if m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE and abs(value - spec.closed) < abs(start - spec.closed):
-            # a drawer is pushed shut, the closed fingertips against its bar: it slides freely, and it
-            # slid away from the open fingers coming to take the bar
+        if slide and abs(value - spec.closed) < abs(start - spec.closed):
+            # a drawer is pushed shut, the closed fingertips against its knob: it slides freely, and it
+            # slid away from the open fingers coming to take the knob
             point, pre, R0, normal = self.handle_target(world, joint, site)
-            point = point + normal * ac["depth"]  # on the bar's face, not in it
+            point = point + normal * ac["depth"]  # on the knob's face, not in it
             self._plan(world, point, -normal, site)
             self._plan(world, pre, -normal, f"before {site}")
             self._gripper(world, close=True)
@@ -1593,7 +1594,6 @@ class PhysicsMotion(Motion):
                 point, pre, R0, normal = self.handle_target(world, joint, site)
                 self._plan(world, point, -normal, site)
                 self._plan(world, pre, -normal, f"before {site}")
-                slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
                 if self._take(world, {body}, point, R0, site, pre, axis=-normal, finish=slide):
                     break
                 self._grip = -1.0  # open and back off to the pre-grasp pose, then the same approach again

@@ -302,10 +302,11 @@ def test_open_follows_the_door_arc(world):
     assert q < -0.55 and ("open", "fridge") in world.predicates()
 
 
-def test_a_drawer_is_pulled_open_by_its_bar_and_pushed_shut(world):
-    """The tray slides freely (it sat in the chest's boards: 100 N did not move it), the hand comes level
-    onto its bar, which stands off the front (flush with it, the tilted hand met the top board first),
-    and pulls it open with the assist; closing pushes it with the closed fingertips, nothing welded."""
+def test_a_drawer_is_pulled_open_by_its_knob_and_pushed_shut(world):
+    """The tray slides freely (it sat in the chest's boards: 100 N did not move it), the fingers close
+    sideways across its knob, the hand level under the top board (on the old flush bar, closed on
+    vertically, the upright hand met the board first), and pull it open with the assist; closing
+    pushes it with the closed fingertips, nothing welded."""
     world.reset(world.spec_path)
     joint = world.env.fixtures["drawer"].name_of("tray_slide")
     motion = world.skills["goto"].motion

@@ -94,7 +94,7 @@ physics:
     hand_height: 0.3      # m above the grip that the hand and wrist take up (link 6)
     side_carry: [0.45, 0.0, 1.2]  # m, base frame: where a side-held object is carried, hand level (upright)
     approach_speed: 0.15  # m/s descending and probing
-    handle_tolerance: 0.006  # m: a reach to a drawer's bar that ends farther off is finished by the OSC
+    handle_tolerance: 0.006  # m: a reach to a drawer's knob that ends farther off is finished by the OSC
     depth: 0.03           # m below the object's top where the fingers close
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
     max_width: 0.072      # m: widest side the open fingers (0.08) go around
