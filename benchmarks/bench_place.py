@@ -1,9 +1,9 @@
 """Physics-fidelity deliveries onto one fixture: pickup from an open surface, then place there.
 
-    python benchmarks/bench_place.py --onto shelf [--first-seed 0] [--scenes 4] [--per-scene 2]
+    python benchmarks/bench_place.py --onto shelf [--first-seed 0] [--scenes 4] [--per-scene 2] [--objects mug,cup]
 
 For every seeded scene, up to ``--per-scene`` accessible objects on open surfaces other than
-``--onto`` (sorted by name) are each tried from a fresh reset: ``goto`` and ``pickup`` the object
+``--onto`` (sorted by name; only those of ``--objects``' classes if given) are each tried from a fresh reset: ``goto`` and ``pickup`` the object
 (a failure there is reported and not counted), then ``goto`` and ``place`` onto ``--onto`` (into it,
 for a container: the scene then has its door or drawer open from the start). Prints one
 line per try (seed, object, how it was grasped, the place's status and message, how far the object
@@ -39,12 +39,17 @@ def main() -> None:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--scenes", type=int, default=4)
     ap.add_argument("--per-scene", type=int, default=2)
+    ap.add_argument("--objects", default="", metavar="CLASSES", help="comma-separated object classes to try (all)")
     add_overrides(ap, "physics.grasp.side_pitch=0")
     args = ap.parse_args()
     cfg = scene_config(ap, args)
     world = World(args.first_seed, fidelity="physics", config=cfg)
     if args.onto not in world.env.fixtures:
         ap.error(f"--onto {args.onto}: no such fixture; one of {', '.join(sorted(world.env.fixtures))}")
+    only = {c.strip() for c in args.objects.split(",") if c.strip()}
+    unknown = only - {instance_symbol(o) for o in world.env.movable_body_ids}
+    if unknown:
+        ap.error(f"--objects: no such object class {', '.join(sorted(unknown))}")
     motion = world.skills["pickup"].motion
     tally: dict[str, list[int]] = defaultdict(lambda: [0, 0])
     t_all = time.perf_counter()
@@ -55,7 +60,8 @@ def main() -> None:
             scene = copy.deepcopy(world.spec)
             scene.fixtures[args.onto].open = True
             world.reset(scene)
-        objs = [o for o in on_open_surfaces(world) if st.location_of(world, o)[1] != args.onto][: args.per_scene]
+        objs = [o for o in on_open_surfaces(world) if st.location_of(world, o)[1] != args.onto]
+        objs = [o for o in objs if not only or instance_symbol(o) in only][: args.per_scene]
         for obj in objs:
             world.reset(scene)
             t0 = time.perf_counter()

@@ -1145,7 +1145,8 @@ class PhysicsMotion(Motion):
         side = self._side_target(world, obj, body)
         self.grasp_kind = "side" if side is not None else "top"
         if side is not None:  # under a board too low for a hand pointing down: from the side
-            self._side_grasp(world, obj, body, *side, attempts=attempts, home=home)
+            point, inward, u, reg = side
+            self._side_grasp(world, obj, body, point, inward, u, self._in_front(world, reg, point), attempts, home)
             return
         for k in range(attempts):
             try:
@@ -1234,23 +1235,48 @@ class PhysicsMotion(Motion):
         ceiling = self._ceiling(world, top_point, body)
         if ceiling is None or ceiling - top_point[2] >= gc["side_below"]:
             return None
-        inward = -np.asarray(reg.rot[:, 0], dtype=float)
-        inward[2] = 0.0
-        inward /= max(float(np.linalg.norm(inward)), 1e-9)
-        u = np.array([-inward[1], inward[0], 0.0])
-        pts = self._corners(world, obj)
-        centre = (pts.max(0) + pts.min(0)) / 2
-        bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
-        if instance_symbol(obj) == "cup" and world.cfg["objects"]["cup"].get("foot_h", 0.0):
-            z = float(top_point[2])  # across the foot, as from above: the body is as wide as the fingers open
-        elif float(np.ptp(pts @ u)) > gc["max_width"]:
+        inward, u = self._inward(reg)
+        point = self._side_point(world, obj, inward, u)
+        if point is None:
             return None
-        else:
-            z = bottom + max(gc["side_low"], min(0.5 * height, gc["side_high"]))
-        point = np.array([centre[0], centre[1], z])
         if reg.half[1] - abs(float(reg.local(point)[1])) < gc["side_room"]:
             return None  # the open hand (0.2 m across) would meet the side panel
         return point, inward, u, reg
+
+    @staticmethod
+    def _inward(reg: st.Region) -> tuple[np.ndarray, np.ndarray]:
+        """(level direction into the region's open face, the level direction across it)."""
+        inward = -np.asarray(reg.rot[:, 0], dtype=float)
+        inward[2] = 0.0
+        inward /= max(float(np.linalg.norm(inward)), 1e-9)
+        return inward, np.array([-inward[1], inward[0], 0.0])
+
+    def _side_point(
+        self, world: World, obj: str, inward: np.ndarray, u: np.ndarray, width: bool = True
+    ) -> np.ndarray | None:
+        """Where a level hand coming in along ``inward``, its fingers closing along ``u``, takes ``obj``
+        (standing upright): low on it, at its centre, or for a deep object (a banana lying along the
+        approach) nearer the hand, so that at most ``grasp.side_depth`` of it is behind the grip (the
+        palm is there); None when it is wider than the open fingers along ``u`` (with ``width``)."""
+        gc = self.pc(world)["grasp"]
+        handle = self._mug_handle(world, obj)
+        if handle is not None:  # by the handle, pinched across its thickness; None unless it faces the hand
+            h = world.d.geom_xpos[handle] - st.object_pos(world, obj)
+            facing = float(-inward @ h) > 0.9 * float(np.linalg.norm(h[:2]))
+            return world.d.geom_xpos[handle].copy() if facing or not width else None
+        pts = self._corners(world, obj)
+        centre = (pts.max(0) + pts.min(0)) / 2
+        depth = float(np.ptp(pts @ inward))
+        centre = centre - inward * max(0.0, depth / 2 - gc["side_depth"])
+        bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
+        if instance_symbol(obj) == "cup" and world.cfg["objects"]["cup"].get("foot_h", 0.0):
+            # across the foot, as from above: the body is as wide as the fingers open
+            z = float(self._grasp_target(world, obj)[0][2])
+        elif width and float(np.ptp(pts @ u)) > gc["max_width"]:
+            return None
+        else:
+            z = bottom + max(gc["side_low"], min(0.5 * height, gc["side_high"]))
+        return np.array([centre[0], centre[1], z])
 
     def _side_grasp(
         self,
@@ -1260,27 +1286,37 @@ class PhysicsMotion(Motion):
         point: np.ndarray,
         inward: np.ndarray,
         u: np.ndarray,
-        reg: st.Region,
+        entry: np.ndarray,
         attempts: int,
         home: np.ndarray,
     ) -> None:
-        """In level from in front of the fixture, close across the object, a probe lift on friction
-        alone, then the weld assist, a small lift, and back out the way it came."""
+        """In level from ``entry`` (in front of the fixture), close across the object, a probe lift on
+        friction alone, then the weld assist, a small lift, and back out the way it came."""
         gc = self.pc(world)["grasp"]
         speed = self.pc(world)["arm"]["joint_approach_speed"]
-        entry = self._in_front(world, reg, point)
         self._entry_point = entry
         # pointing a little down: a level hand's forearm hangs below it and rested on the board's front
         # edge, which stopped the probe lift (link 5 on the shelf's middle board)
-        pitch = math.radians(float(gc.get("side_pitch", 0.0)))
-        inward = math.cos(pitch) * inward + np.array([0.0, 0.0, -math.sin(pitch)])
+        inward = self._side_axis(world, inward)
+        # low down (on a microwave's floor) the solve from the arm's own joints ends with the hand 40
+        # degrees down, and the fingers missed the bread: then every posture is solved from the level
+        # one, from a base rolled back to where the hand is level at the object (as ``_set_in_level``)
+        kw: dict[str, Any] = {}
+        tol = math.radians(float(self.pc(world)["place"]["level_tolerance"]))
+        if self._solve_axis(world, point, inward, roll_range(world), None)[1] > tol:
+            roll = self._level_roll(world, [point], inward, also=[entry])
+            if roll is not None:
+                kw = {"seed": np.asarray(world.cfg["robot"]["arm_level_qpos"], dtype=float), "roll": False}
+                x, y, yaw = world.base_pose()
+                if abs(roll) > 0.01:
+                    self._go(world, (x + roll * math.cos(yaw), y + roll * math.sin(yaw), yaw))
         for _ in range(attempts):
             self._grip = -1.0
-            self._joint_reach(world, entry, inward, f"in front of the {obj}", fingers=u)
+            self._joint_reach(world, entry, inward, f"in front of the {obj}", fingers=u, **kw)
             pre = point - inward * gc["side_pre"]
             for leg in self._legs(world, entry, pre):
-                self._joint_reach(world, leg, inward, f"beside the {obj}", fingers=u)
-            self._joint_reach(world, point, inward, obj, speed=speed, fingers=u)  # the base may roll in
+                self._joint_reach(world, leg, inward, f"beside the {obj}", fingers=u, **kw)
+            self._joint_reach(world, point, inward, obj, speed=speed, fingers=u, **kw)  # the base may roll in
             self._gripper(world, close=True)
             a, b = self._pad_contacts(world, {body})
             ok = a and b and self._finger_opening(world) > gc["min_opening"]
@@ -1288,7 +1324,8 @@ class PhysicsMotion(Motion):
                 z0 = float(st.object_pos(world, obj)[2])
                 g, _ = self._grip_pose(world)
                 up = g + np.array([0.0, 0.0, gc["probe_lift"]])
-                self._joint_reach(world, up, inward, f"{obj} lifted", roll=False, speed=speed, fingers=u)
+                lift_kw = {"roll": False, **kw}
+                self._joint_reach(world, up, inward, f"{obj} lifted", speed=speed, fingers=u, **lift_kw)
                 # the object must follow the hand: the forearm, level under a low board, may rest on the
                 # board's front edge and stop the hand short of the full probe lift (a can rose 18 of 30 mm)
                 hand = float(self._grip_pose(world)[0][2] - g[2])
@@ -1395,12 +1432,24 @@ class PhysicsMotion(Motion):
     def can_release(self, world: World, obj: str, pos: np.ndarray) -> bool:
         m, d = world.m, world.d
         off = self._offset(world, obj)
+        axis = self._hold_axis(world)
         lift = self.pc(world)["place"]["lift"]
         drop = self._drop(world, obj, pos)
         if drop is not None:
             pos, lift = drop[1], 0.0
+        regrasp = self._regrasp_into(world, pos)
+        if regrasp is not None:  # it goes in level, taken from the side (the regrasp on the top is not planned)
+            inward, u = self._inward(regrasp[1])
+            if self._narrow_turn(world, obj, u) is None:
+                return False
+            point = self._side_point(world, obj, inward, u, width=False)  # as it stands now, not turned
+            off, axis = st.object_pos(world, obj) - point, self._side_axis(world, inward)
+        if regrasp is not None or (self._level_hold(world) and self._entry(world, pos) is not None):
+            # in level, as _set_in_level goes: from one base pose, the hand level (the entry in front
+            # is checked there)
+            return self._level_roll(world, [pos - off + np.array([0.0, 0.0, lift])], axis) is not None
         q0 = d.qpos.copy()
-        r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), self._hold_axis(world), roll=roll_range(world))
+        r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), axis, roll=roll_range(world))
         d.qpos[:] = q0
         mujoco.mj_kinematics(m, d)
         return r.ok(world.arm.tolerance)
@@ -1411,12 +1460,41 @@ class PhysicsMotion(Motion):
         if drop is not None:
             self._drop_into(world, obj, *drop)
             return
+        regrasp = self._regrasp_into(world, pos)
+        if regrasp is not None:
+            self._regrasp_level(world, obj, pos, *regrasp)
+        self._set_down(world, obj, pos, self._entry(world, pos))
+        rest = st.object_pos(world, obj)
+        off_xy = float(np.linalg.norm((rest - pos)[:2]))
+        if (
+            st.location_of(world, obj) is None
+            or off_xy > pc["rest_tolerance"]
+            or abs(rest[2] - pos[2]) > pc["rest_tolerance"]
+        ):
+            raise Failure("TargetInaccessible", f"the {obj} came to rest {off_xy:.2f} m off the spot")
+
+    def _set_down(
+        self,
+        world: World,
+        obj: str,
+        pos: np.ndarray,
+        entry: np.ndarray | None,
+        turn: float = 0.0,
+        out: np.ndarray | None = None,
+    ) -> None:
+        """Lower the held object onto ``pos`` (in through the opening from ``entry``, for a spot inside
+        a container), let go, retract to the carry pose and let it settle. ``turn``: the hand turns
+        the object this much about the vertical on the way (radians); ``out``: after the retract up,
+        the hand moves by this much (level) before it goes down to the carry pose."""
+        if entry is not None and self._level_hold(world):
+            self._set_in_level(world, obj, pos, entry)
+            return
+        pc = self.pc(world)["place"]
         home = np.array(world.base_pose()[:2])
-        off = self._offset(world, obj)
-        R = self._hold_R(world)
+        off = _rz(turn) @ self._offset(world, obj)
+        R = _rz(turn) @ self._hold_R(world)
         goal = pos - off
         above = goal + np.array([0.0, 0.0, pc["lift"]])
-        entry = self._entry(world, pos)
         roll, torso, q_arm, _ = self._plan(world, above, self._hold_axis(world), f"the spot for {obj}")
         self._posture(world, q_arm)
         body = world.env.movable_body_ids[obj]
@@ -1439,16 +1517,205 @@ class PhysicsMotion(Motion):
             self.move_grip(world, entry - off + np.array([0.0, 0.0, pc["lift"] + 0.02]), R, torso=torso)
         else:
             self.move_grip(world, g + np.array([0.0, 0.0, pc["retract"]]), R, torso=torso)
+        if out is not None:
+            self.move_grip(world, self._grip_pose(world)[0] + out, R, torso=torso)
         self.go_carry(world, home)
         self.hold(world, pc["rest_steps"])
+
+    def _set_in_level(self, world: World, obj: str, pos: np.ndarray, entry: np.ndarray) -> None:
+        """A level-held object into a container: along joint-space paths (as the side grasp came) to
+        in front of the opening at the spot's height, in over the spot in short legs, down until it
+        touches, let go, and back out the same way. The OSC does not hold a level hand that low: it
+        stopped at the opening's top and let the bread go in front of the microwave.
+
+        The hand is turned so that the object stands upright (the level carry tilts it back by the
+        side grasp's pitch), and every posture is solved from ``robot.arm_level_qpos``: from the arm's
+        own joints the solve ended with the hand 40 to 60 degrees down at the cavity's height.
+        """
+        pc = self.pc(world)["place"]
+        speed = self.pc(world)["arm"]["joint_approach_speed"]
+        level = np.asarray(world.cfg["robot"]["arm_level_qpos"], dtype=float)
+        home = np.array(world.base_pose()[:2])
+        body = world.env.movable_body_ids[obj]
+        g, Rg = self._grip_pose(world)
+        Rc = _upright(world.d.xmat[body].reshape(3, 3)[:, 2])
+        axis, u = Rc @ Rg[:, 2], Rc @ Rg[:, 0]
+        off = Rc @ self._offset(world, obj)
+        goal = pos - off
+        above = goal + np.array([0.0, 0.0, pc["lift"]])
+        # the entry is for the grip: held from the side the object reaches ahead of it (a mug by its
+        # handle, 9 cm: its far side met the microwave's front on the way down)
+        flat = np.array([axis[0], axis[1], 0.0]) / max(float(np.linalg.norm(axis[:2])), 1e-9)
+        ahead = max(0.0, float(np.max((self._corners(world, obj) - g) @ flat)))
+        out = pc["entry_out"] - pc["level_entry_out"]  # nearer the opening: the hand is level only near it
+        e = entry - off - flat * (ahead - out) + np.array([0.0, 0.0, pc["lift"]])
+        roll = self._level_roll(world, [above], axis, also=[e])
+        if roll is None:
+            raise Failure("TargetOutOfRange", f"the arm cannot hold the {obj} level at the spot from where it stands")
+        if abs(roll) > 0.01:  # stand where the hand is level all the way in, then leave the base there
+            x, y, yaw = world.base_pose()
+            self._go(world, (x + roll * math.cos(yaw), y + roll * math.sin(yaw), yaw))
+        self._plan(world, above, axis, f"the spot for {obj}", roll=False, fingers=u, seed=level)
+
+        def reach(point: np.ndarray, label: str, **kw: Any) -> None:  # the base stays (as can_release plans)
+            self._joint_reach(world, point, axis, label, roll=False, fingers=u, seed=level, **kw)
+
+        # back out level over the entry first, then down to it: the carry pose may hold it over the
+        # container's top, and a swing straight down to the entry caught it on the top's front edge
+        for leg in (np.array([e[0], e[1], max(g[2], e[2])]), e):
+            reach(leg, f"in front of the spot for {obj}")
+        for leg in self._legs(world, e, above):
+            reach(leg, f"the spot for {obj}")
+        self._still_held(world, f"the {obj} was lost on the way to the spot")
+
+        def touch() -> bool:
+            return self._touches(world, {body})
+
+        # the posture for the spot may leave it a little above the floor (the joints sag under the
+        # load): on down until it touches, by at most twice ``place.lift`` more
+        for z in (0.0, 2 * pc["lift"]):
+            if touch():
+                break
+            reach(goal - np.array([0.0, 0.0, z]), f"the spot for {obj}", speed=speed, stop=touch)
+        self._open_hand(world)
+        g, _ = self._grip_pose(world)
+        back = g + np.array([0.0, 0.0, 0.02])
+        for leg in [back, *self._legs(world, back, e + np.array([0.0, 0.0, 0.02]))]:
+            reach(leg, f"out of the spot for {obj}")
+        self.go_carry(world, home)
+        self.hold(world, pc["rest_steps"])
+
+    def _level_roll(
+        self, world: World, points: list[np.ndarray], axis: np.ndarray, also: list[np.ndarray] = ()
+    ) -> float | None:
+        """A roll of the base (m along its heading, within ``roll_range``) from which the IK, solved
+        from ``robot.arm_level_qpos``, reaches every point with the hand within
+        ``place.level_tolerance`` degrees of ``axis``, and the points ``also`` at all; the one nearest
+        standing still. None: none.
+
+        Where the base stops in front of a microwave the arm reaches the cavity's floor only with the
+        hand 30 to 40 degrees down; rolled back 0.3 m, within 5 (the object then stands upright).
+        """
+        tol = math.radians(float(self.pc(world)["place"]["level_tolerance"]))
+        level = np.asarray(world.cfg["robot"]["arm_level_qpos"], dtype=float)
+        lo, hi = roll_range(world)
+        candidates = [0.0] + [self._solve_axis(world, p, axis, (lo, hi), level)[2] for p in points] + [lo]
+        for roll in sorted(set(round(c, 3) for c in candidates), key=abs):
+            fixed = (roll, roll)
+            if all(
+                ok and err <= tol for ok, err, _ in (self._solve_axis(world, p, axis, fixed, level) for p in points)
+            ):
+                if all(self._solve_axis(world, p, axis, fixed, level)[0] for p in also):
+                    return roll
+        return None
+
+    def _solve_axis(
+        self, world: World, point: np.ndarray, axis: np.ndarray, roll: tuple[float, float], seed: np.ndarray | None
+    ) -> tuple[bool, float, float]:
+        """A kinematic IK check from the robot's pose now (the arm's joints ``seed`` if given): (reached,
+        the hand's angle off ``axis`` there in radians, the base roll it used); the pose is put back."""
+        m, d = world.m, world.d
+        q0 = d.qpos.copy()
+        try:
+            if seed is not None:
+                d.qpos[world._arm_qadr] = seed
+                mujoco.mj_kinematics(m, d)
+            r = world.arm.solve(point, axis, roll=roll)
+            z = d.site_xmat[self._ctx(world)["site"]].reshape(3, 3)[:, 2]
+            return r.ok(world.arm.tolerance), math.acos(float(np.clip(z @ axis, -1.0, 1.0))), float(r.q[0])
+        finally:
+            d.qpos[:] = q0
+            mujoco.mj_kinematics(m, d)
+
+    # -- the regrasp for a low container -------------------------------------------------------
+    def _regrasp_into(self, world: World, pos: np.ndarray) -> tuple[str, st.Region] | None:
+        """(container, its region) when ``pos`` is inside one of ``place.regrasp_in`` and the object is
+        held from above: a hand pointing down takes ``grasp.hand_height`` above the grip (link 6), more
+        than the cavity has, so it must go in level, taken from the side. None otherwise."""
+        if self._level_hold(world):
+            return None
+        for name in self.pc(world)["place"].get("regrasp_in", []):
+            reg = st.fixture_region(world, name)
+            if reg is not None and name in world.env.fixtures and reg.contains(pos, margin=0.02):
+                return name, reg
+        return None
+
+    def _side_axis(self, world: World, inward: np.ndarray) -> np.ndarray:
+        """The side grasp's approach axis: ``inward``, pointing ``grasp.side_pitch`` degrees down."""
+        pitch = math.radians(float(self.pc(world)["grasp"].get("side_pitch", 0.0)))
+        return math.cos(pitch) * inward + np.array([0.0, 0.0, -math.sin(pitch)])
+
+    def _narrow_turn(self, world: World, obj: str, u: np.ndarray) -> float | None:
+        """The turn about the vertical (radians, within a quarter turn) after which the held object is
+        narrowest along ``u``, for the open fingers (a banana or a cereal box lying across); None
+        when it is still too wide (a bowl, a plate). A mug is turned with its handle to the hand."""
+        gc = self.pc(world)["grasp"]
+        if instance_symbol(obj) == "cup" and world.cfg["objects"]["cup"].get("foot_h", 0.0):
+            return 0.0  # taken across its foot (``_side_point``)
+        handle = self._mug_handle(world, obj)
+        if handle is not None:  # a mug (0.08 across) is taken by its handle: turned to face the hand
+            h = world.d.geom_xpos[handle] - st.object_pos(world, obj)
+            back = np.array([-u[1], u[0], 0.0])  # -inward: towards the robot
+            return float(math.atan2(h[0] * back[1] - h[1] * back[0], h[0] * back[0] + h[1] * back[1]))
+        pts = self._corners(world, obj)
+        # the narrowest way across (a lemon 6.8 cm long slipped from fingers that open 8), a
+        # centimetre of width worth a radian of turn
+        width, a = min((float(np.ptp(pts @ (_rz(-a) @ u))) + 0.01 * abs(a), a) for a in np.linspace(-1.5, 1.5, 13))
+        return float(a) if width - 0.01 * abs(a) <= gc["max_width"] else None
+
+    @staticmethod
+    def _mug_handle(world: World, obj: str) -> int | None:
+        """A mug's handle geom (None for anything else)."""
+        if instance_symbol(obj) != "mug":
+            return None
+        names = {g: mujoco.mj_id2name(world.m, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in world.contact_geoms[obj]}
+        return next((g for g, n in names.items() if n.endswith("handle")), None)
+
+    def _top_spot(self, world: World, obj: str, reg: st.Region, pos: np.ndarray, name: str) -> np.ndarray:
+        """Where the held object stands on the container's top for the regrasp: in line with ``pos``,
+        its front ``place.regrasp_front`` behind the opening's front edge (the level hand reaches it
+        from in front without its forearm over the top)."""
+        pc = self.pc(world)["place"]
+        e = st.object_extent(world, obj)
+        local = reg.local(pos)
+        probe = reg.to_world(np.array([reg.half[0] - e.radius - pc["regrasp_front"], local[1], reg.half[2]]))
+        start = probe + np.array([0.0, 0.0, pc["regrasp_probe"]])
+        top = self._surface_z(world, start, False, world.env.movable_body_ids[obj])
+        if top is None or not 0.0 <= top - probe[2] <= 0.1:
+            raise Failure("TargetInaccessible", f"no room on the {name}'s top to take the {obj} from the side")
+        return np.array([probe[0], probe[1], top - e.bottom + 0.003])
+
+    def _regrasp_level(self, world: World, obj: str, pos: np.ndarray, name: str, reg: st.Region) -> None:
+        """Set the held object down on the container's top, take it again from the side (level, as
+        under a shelf's board) and carry it level: it then goes in through the opening level.
+
+        The top-down hand does not fit into a microwave or time machine (0.24 and 0.28 m inside;
+        link 6 is 0.3 m above the grip), and nothing taken from an open surface came in level.
+        """
+        gc = self.pc(world)["grasp"]
+        inward, u = self._inward(reg)
+        turn = self._narrow_turn(world, obj, u)
+        if turn is None:
+            raise Failure(
+                "TargetInaccessible",
+                f"the {obj} is too wide to take from the side, and a hand from above does not fit into the {name}",
+            )
+        spot = self._top_spot(world, obj, reg, pos, name)
+        # then back over the edge before the carry pose: its way down swept the fingers through a
+        # mug's handle (facing the robot now) and off the top
+        out = -inward * (st.object_extent(world, obj).radius + self.pc(world)["place"]["entry_out"])
+        self._set_down(world, obj, spot, None, turn=turn, out=out)
         rest = st.object_pos(world, obj)
-        off_xy = float(np.linalg.norm((rest - pos)[:2]))
-        if (
-            st.location_of(world, obj) is None
-            or off_xy > pc["rest_tolerance"]
-            or abs(rest[2] - pos[2]) > pc["rest_tolerance"]
-        ):
-            raise Failure("TargetInaccessible", f"the {obj} came to rest {off_xy:.2f} m off the spot")
+        if float(np.linalg.norm(rest - spot)) > self.pc(world)["place"]["rest_tolerance"]:
+            raise Failure("TargetInaccessible", f"the {obj} did not stay on the {name}'s top for the regrasp")
+        point = self._side_point(world, obj, inward, u)
+        if point is None:  # it came to rest turned: now wider across than the open fingers
+            raise Failure("ObjectNotPickedUp", f"the {obj} on the {name}'s top is too wide to take from the side")
+        home = np.array(world.base_pose()[:2])
+        body = world.env.movable_body_ids[obj]
+        attempts = max(1, int(gc.get("attempts", 1)))
+        self.grasp_kind = "side"  # carried level from here (the carry pose would lay it on its side)
+        self._side_grasp(world, obj, body, point, inward, u, self._in_front(world, reg, point), attempts, home)
 
     def _drop_into(self, world: World, obj: str, bin_name: str, at: np.ndarray) -> None:
         """Over the open bin, let go at ``at`` (the held object's centre) and retract; the object must
@@ -1793,6 +2060,13 @@ class PhysicsMotion(Motion):
 def _yaw_of(R: np.ndarray) -> float:
     R = np.asarray(R).reshape(3, 3)
     return math.atan2(R[1, 0], R[0, 0])
+
+
+def _upright(up: np.ndarray) -> np.ndarray:
+    """The rotation that turns the direction ``up`` onto the vertical, about their common normal."""
+    v = np.cross(up, np.array([0.0, 0.0, 1.0]))
+    s = float(np.linalg.norm(v))
+    return _rot_vec(v / s * math.atan2(s, float(up[2]))) if s > 1e-9 else np.eye(3)
 
 
 def _rot_vec(v: np.ndarray) -> np.ndarray:

@@ -196,6 +196,26 @@ def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     assert stood @ axis() > math.cos(math.radians(10))  # put down standing, not lying
 
 
+def test_bread_held_from_above_is_regrasped_on_the_microwave_and_put_in_level(world):
+    """A hand pointing down has link 6 0.3 m above the grip: it does not fit into the microwave (0.24 m
+    inside), so nothing taken from an open surface went in. The place sets the bread down on the
+    microwave's top, takes it again from the side and puts it in level, as it stood."""
+    from sim.scene import FixtureSpec, SceneSpec
+
+    spec = SceneSpec.load(world.spec_path)
+    spec.fixtures["microwave"] = FixtureSpec(open=True)  # in its default slot
+    world.reset(spec)
+    motion = world.skills["goto"].motion
+    body = world.env.movable_body_ids["bread"]
+    stood = world.d.xmat[body].reshape(3, 3)[:, 2].copy()
+    do(world, ("goto", "bread"), ("pickup", "bread"))
+    assert motion.grasp_kind == "top"
+    do(world, ("goto", "microwave"), ("place", "microwave"))
+    assert world.held is None and ("inside", "bread", "microwave") in world.predicates()
+    assert motion.grasp_kind == "side"
+    assert stood @ world.d.xmat[body].reshape(3, 3)[:, 2] > math.cos(math.radians(15))  # as it stood
+
+
 def test_a_ring_by_the_sink_rim_is_pinched_where_the_hand_clears_the_rim(world):
     """A tape by the sink's front rim (pickup_deliver-009): pinched on the wall nearest the robot, the
     0.2 m hand stopped on the rim 11 cm above the tape. The wall is now one where rays under the

@@ -89,6 +89,7 @@ physics:
     side_high: 0.05       # half-thickness over the board) and at most
     side_min_lift: 0.012  # m the hand must rise in the side grasp's probe lift (the object then follows it)
     side_pitch: 15        # degrees the side grasp's hand points down from level (its forearm clears the board)
+    side_depth: 0.03      # m of a deep object behind the side grip at most (the palm is 4 cm behind it)
     hand_half: 0.1        # m: half the hand's length along the fingers' closing line (a ring's wall is
     hand_clearance: 0.04  # pinched where nothing stands higher than this above the grip under either end)
     hand_height: 0.3      # m above the grip that the hand and wrist take up (link 6)
@@ -118,6 +119,12 @@ physics:
     rest_tolerance: 0.06  # m between the resting pose and the chosen spot
     drop_into: [trash_can]  # open bins: let go above the rim (the spot on the floor inside is out of
                           # the arm's reach); a success is the object coming to rest inside
+    regrasp_in: [microwave, time_machine]  # a spot inside these: an object held from above is set down on
+                          # the top and taken again from the side (the hand pointing down does not fit in)
+    regrasp_front: 0.03   # m from the top's front edge (the opening's) to the object's front there
+    regrasp_probe: 0.3    # m above the top where the ray down that finds it starts
+    level_tolerance: 12   # degrees: a level-held object goes in with the hand this near its grasp's axis at most
+    level_entry_out: 0.07 # m in front of the opening (its region: 3 cm inside the front) for the way in of a level-held object's front
     drop_height: 0.05     # m between the rim and the held object's bottom when it is let go
   articulation:           # open / close / lever: grasp the handle, follow its path
     waypoints: 8          # handle poses along the arc or line
