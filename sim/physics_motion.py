@@ -1307,9 +1307,7 @@ class PhysicsMotion(Motion):
             roll = self._level_roll(world, [point], inward, also=[entry])
             if roll is not None:
                 kw = {"seed": np.asarray(world.cfg["robot"]["arm_level_qpos"], dtype=float), "roll": False}
-                x, y, yaw = world.base_pose()
-                if abs(roll) > 0.01:
-                    self._go(world, (x + roll * math.cos(yaw), y + roll * math.sin(yaw), yaw))
+                self._roll_base(world, roll)
         for _ in range(attempts):
             self._grip = -1.0
             self._joint_reach(world, entry, inward, f"in front of the {obj}", fingers=u, **kw)
@@ -1412,22 +1410,29 @@ class PhysicsMotion(Motion):
 
     def _entry(self, world: World, pos: np.ndarray) -> np.ndarray | None:
         """For a spot inside a container: the grip point in front of its opening at the spot's height."""
-        for name in st.CONTAINERS:
+        found = self._region_at(world, pos, st.CONTAINERS)
+        return None if found is None else self._in_front(world, found[1], pos)
+
+    @staticmethod
+    def _region_at(world: World, pos: np.ndarray, names) -> tuple[str, st.Region] | None:
+        """(fixture, its placement region) for the first of ``names`` in the scene whose region holds
+        ``pos`` (2 cm margin); None: none."""
+        for name in names:
             reg = st.fixture_region(world, name)
-            if reg is not None and name in world.env.fixtures and reg.contains(pos, margin=0.02):
-                return self._in_front(world, reg, pos)
+            if reg is not None and reg.contains(pos, margin=0.02):
+                return name, reg
         return None
 
     def _drop(self, world: World, obj: str, pos: np.ndarray) -> tuple[str, np.ndarray] | None:
         """For a spot in an open bin (``place.drop_into``): the bin and where the held object's
         centre is let go, ``place.drop_height`` above its rim; None for any other spot."""
         pc = self.pc(world)["place"]
-        for name in pc.get("drop_into", []):
-            reg = st.fixture_region(world, name)
-            if reg is not None and reg.contains(pos, margin=0.02):
-                rim = float(reg.centre[2] + reg.half[2])
-                return name, np.array([pos[0], pos[1], rim + pc["drop_height"] - st.object_extent(world, obj).bottom])
-        return None
+        found = self._region_at(world, pos, pc.get("drop_into", []))
+        if found is None:
+            return None
+        name, reg = found
+        rim = float(reg.centre[2] + reg.half[2])
+        return name, np.array([pos[0], pos[1], rim + pc["drop_height"] - st.object_extent(world, obj).bottom])
 
     def can_release(self, world: World, obj: str, pos: np.ndarray) -> bool:
         m, d = world.m, world.d
@@ -1552,9 +1557,7 @@ class PhysicsMotion(Motion):
         roll = self._level_roll(world, [above], axis, also=[e])
         if roll is None:
             raise Failure("TargetOutOfRange", f"the arm cannot hold the {obj} level at the spot from where it stands")
-        if abs(roll) > 0.01:  # stand where the hand is level all the way in, then leave the base there
-            x, y, yaw = world.base_pose()
-            self._go(world, (x + roll * math.cos(yaw), y + roll * math.sin(yaw), yaw))
+        self._roll_base(world, roll)  # stand where the hand is level all the way in, and stay there
         self._plan(world, above, axis, f"the spot for {obj}", roll=False, fingers=u, seed=level)
 
         def reach(point: np.ndarray, label: str, **kw: Any) -> None:  # the base stays (as can_release plans)
@@ -1609,6 +1612,12 @@ class PhysicsMotion(Motion):
                     return roll
         return None
 
+    def _roll_base(self, world: World, roll: float) -> None:
+        """Drive the base ``roll`` metres along its heading (as far as physics lets it; not for < 1 cm)."""
+        if abs(roll) > 0.01:
+            x, y, yaw = world.base_pose()
+            self._go(world, (x + roll * math.cos(yaw), y + roll * math.sin(yaw), yaw))
+
     def _solve_axis(
         self, world: World, point: np.ndarray, axis: np.ndarray, roll: tuple[float, float], seed: np.ndarray | None
     ) -> tuple[bool, float, float]:
@@ -1634,11 +1643,7 @@ class PhysicsMotion(Motion):
         than the cavity has, so it must go in level, taken from the side. None otherwise."""
         if self._level_hold(world):
             return None
-        for name in self.pc(world)["place"].get("regrasp_in", []):
-            reg = st.fixture_region(world, name)
-            if reg is not None and name in world.env.fixtures and reg.contains(pos, margin=0.02):
-                return name, reg
-        return None
+        return self._region_at(world, pos, self.pc(world)["place"].get("regrasp_in", []))
 
     def _side_axis(self, world: World, inward: np.ndarray) -> np.ndarray:
         """The side grasp's approach axis: ``inward``, pointing ``grasp.side_pitch`` degrees down."""
@@ -1656,7 +1661,7 @@ class PhysicsMotion(Motion):
         if handle is not None:  # a mug (0.08 across) is taken by its handle: turned to face the hand
             h = world.d.geom_xpos[handle] - st.object_pos(world, obj)
             back = np.array([-u[1], u[0], 0.0])  # -inward: towards the robot
-            return float(math.atan2(h[0] * back[1] - h[1] * back[0], h[0] * back[0] + h[1] * back[1]))
+            return _wrap(math.atan2(back[1], back[0]) - math.atan2(h[1], h[0]))
         pts = self._corners(world, obj)
         # the narrowest way across (a lemon 6.8 cm long slipped from fingers that open 8), a
         # centimetre of width worth a radian of turn
