@@ -92,6 +92,8 @@ class MissionsScale:
     backends: list[str] = field(default_factory=lambda: list(BACKENDS))
     fidelity: str = "fast"
     limit: int = 0
+    # backend -> run only the first K missions of each type with it (beast missions --first-per-type)
+    first_per_type: dict[str, int] = field(default_factory=dict)
 
 
 @dataclass
@@ -212,6 +214,11 @@ def validate(cfg: DictConfig) -> None:
         raise StageError("scale.vision.eval_frames must be >= 0 and scale.vision.max_minutes > 0")
     if s.missions.per_type < 1 or s.missions.limit < 0:
         raise StageError(f"scale.missions.per_type={s.missions.per_type}: must be at least 1 (limit >= 0)")
+    few = {b: k for b, k in s.missions.first_per_type.items() if b not in BACKENDS or k < 0}
+    if few:
+        raise StageError(
+            f"scale.missions.first_per_type={dict(few)}: keys must be backends {list(BACKENDS)}, values at least 0"
+        )
     bad = [b for b in s.missions.backends if b not in BACKENDS]
     if bad:
         raise StageError(f"scale.missions.backends names unknown backends {bad}; use some of {list(BACKENDS)}")
@@ -438,6 +445,8 @@ def run_stages(cfg: DictConfig, runner: StageRunner) -> StageOutputs:
                         packaged = work / "runtime_vision"
                         vision_dir = packaged if (packaged / "config.json").is_file() else out.vision_checkpoint_dir
                         cmd += ["--vision-dir", str(vision_dir)]
+                    if m.first_per_type.get(b):
+                        cmd += ["--first-per-type", str(m.first_per_type[b])]
                     if m.limit:
                         cmd += ["--limit", str(m.limit)]
                     out.missions[b] = d if runner.run(f"missions.{b}", cmd) else None
@@ -563,6 +572,7 @@ def build_sections(cfg: DictConfig, out: StageOutputs, runner: StageRunner, fig_
                 + f"beast missions --make-suite suite.jsonl --per-type {s.missions.per_type} --seed {s.seed}\n"
                 f"beast missions --file suite.jsonl --out DIR --backend {b} --fidelity {s.missions.fidelity}"
                 + (" --vision-dir artifacts/runtime_vision" if b == "maskrcnn" else "")
+                + (f" --first-per-type {s.missions.first_per_type[b]}" if s.missions.first_per_type.get(b) else "")
                 + f"\n# then: beast-report inputs.missions_{b}=DIR  (or stages=[predictor,vision,missions])",
             ),
         )
@@ -600,6 +610,7 @@ def header_section(cfg: DictConfig, header: dict[str, Any]) -> Section:
     s = cfg.scale
     p, v, m, x = s.predictor, s.vision, s.missions, s.exploration
     every = "all"
+    backends = [f"{b}: the first {m.first_per_type[b]} of each" if m.first_per_type.get(b) else b for b in m.backends]
     lines = [
         f"- scale: **{s.name}** (`conf/report_scale/{s.name}.yaml`); stages run: {', '.join(cfg.stages) or 'none'}",
         f"- git commit: `{header['git_commit']}`; ontology hash `{header['ontology_hash'][:12]}`",
@@ -610,7 +621,7 @@ def header_section(cfg: DictConfig, header: dict[str, Any]) -> Section:
         f"- counts (of the stages this run made): predictor trained on {p.train_examples or every} train examples, {p.eval_examples_per_split or every} "
         f"examples per split evaluated, nearest-neighbour bank {p.nn_train_examples or every}; vision {v.scenes} scenes "
         f"at {v.image_size} px, Mask R-CNN {v.train_steps} steps at batch {v.batch_size}; missions {m.per_type} per "
-        f"type ({', '.join(m.backends)}); exploration {x.scenes_per_suite} scenes per suite ({', '.join(x.methods)})",
+        f"type ({', '.join(backends)}); exploration {x.scenes_per_suite} scenes per suite ({', '.join(x.methods)})",
     ]
     if s.name == "ci":
         lines.append(

@@ -257,15 +257,24 @@ class MaskRCNNBackend:
 
     name = "maskrcnn"
 
-    def __init__(self, checkpoint_dir: str | Path, device: str = "cpu", classes: list[str] | None = None):
+    def __init__(
+        self,
+        checkpoint_dir: str | Path,
+        device: str = "cpu",
+        classes: list[str] | None = None,
+        min_score: float | None = None,
+    ):
         from train.vision.modeling_maskrcnn import VisionModel
 
         self.model = VisionModel.from_pretrained(checkpoint_dir, class_names=classes, device=device)
         self.classes = list(self.model.config.class_names)
+        # detections below this are never returned (None: the model's own eval threshold, for metrics);
+        # the runtime passes the lowest score its grounder uses, so no mask is computed for less
+        self.min_score = None if min_score is None else float(min_score)
 
     def detect(self, observation: Any) -> list[Detection]:
         rgb = check_rgb(getattr(observation, "rgb", observation))
-        return self.model.predict([rgb])[0]
+        return self.model.predict([rgb], score_threshold=self.min_score)[0]
 
 
 def load_vision_config(path: str | Path | None = None) -> dict[str, Any]:
@@ -278,7 +287,9 @@ def make_backend(cfg: dict[str, Any] | None = None) -> VisionBackend:
     if name == "oracle":
         return OracleBackend(min_pixels=int(cfg.get("min_pixels", 4)))
     if name == "maskrcnn":
-        return MaskRCNNBackend(cfg["checkpoint_dir"], str(cfg.get("device", "cpu")), vision_classes())
+        scores = [cfg["score_threshold"], cfg.get("fallback_score_threshold")]
+        lowest = min(float(x) for x in scores if x is not None)
+        return MaskRCNNBackend(cfg["checkpoint_dir"], str(cfg.get("device", "cpu")), vision_classes(), lowest)
     raise ValueError(f"unknown vision backend {name!r}; use maskrcnn or oracle")
 
 

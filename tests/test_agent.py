@@ -488,6 +488,8 @@ def test_missions_cli_with_the_real_predictor(tiny_bundle, tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["n"] == 2 and 0 <= summary["success_rate"] <= 1 and summary["backend"] == "oracle"
     assert "| Overall |" in (out / "table4.md").read_text()
+    res = run_cli([*args, "--first-per-type", "-1", "--bundle", str(tiny_bundle)], ROOT)
+    assert res.returncode == 2 and "--first-per-type" in res.stderr.strip().splitlines()[-1]
     res = run_cli(["-m", "runtime.cli", "missions", "--file", str(tmp_path / "none.jsonl"), "--out", str(out)], ROOT)
     last = res.stderr.strip().splitlines()[-1]
     assert res.returncode == 2 and last.startswith("beast missions: error:") and "no such mission file" in last
@@ -556,3 +558,12 @@ def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_p
     assert [r["id"] for r in results] == [r["id"] for r in read_suite(suite)[:3]]
     assert results[0]["seconds"] == -1.0  # taken over, not run again
     assert json.loads((out / "summary.json").read_text())["n"] == 3 and not partial.exists()
+
+
+def test_first_per_type_keeps_suite_order():
+    from runtime.agent.cli import _first_per_type
+
+    rows = [{"id": f"{t}-{i}", "type": t} for t in ("heat_deliver", "find_hidden") for i in range(3)]
+    rows.insert(1, rows.pop())  # a type's missions need not be together
+    kept = _first_per_type(rows, 2)
+    assert [r["id"] for r in kept] == ["heat_deliver-0", "find_hidden-2", "heat_deliver-1", "find_hidden-0"]

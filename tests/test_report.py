@@ -156,6 +156,7 @@ def test_report_from_tiny_stage_outputs_lists_every_section(built_report):
     assert "| parse latency p50 (ms) | 14.0 | test machine |" in md
     # learned vision and its missions were not given: their parts name the command
     assert "beast-eval-vision backend=maskrcnn" in md and "--backend maskrcnn" in md
+    assert "--first-per-type 1" in md and "maskrcnn: the first 1 of each" in md  # CI scale: one learned per type
     html = (built_report / "report.html").read_text()
     assert html.count('src="data:image/png;base64,') >= 4  # Table 1 (2), confusion, missions bars, ACSG
     for png in ("table1_splits.png", "confusion_oracle.png", "table4.png", "acsg.png"):

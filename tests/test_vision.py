@@ -114,6 +114,18 @@ def _train_and_package(dataset, tmp_path):
         VisionModel.from_pretrained(model_dir, class_names=["mug", "cup"])
     with pytest.raises(VisionInputError, match="shape"):
         model.predict(np.zeros((64, 64), np.uint8))
+    # a threshold drops boxes before the mask head: the same detections as filtering afterwards
+    from train.vision.render_dataset import load_split
+
+    rgb = load_split(root, "train")[0][0].rgb
+    every = model.predict(rgb, score_threshold=0.0)[0]
+    assert every, "a 2-step model still scores some boxes above 0"
+    thr = sorted(d.score for d in every)[len(every) // 2]
+    above = model.predict(rgb, score_threshold=thr)[0]
+    kept = [d for d in every if d.score >= thr]
+    assert [(d.label, round(d.score, 6)) for d in above] == [(d.label, round(d.score, 6)) for d in kept]
+    assert all((a.mask == k.mask).mean() > 0.99 for a, k in zip(above, kept, strict=True))
+    assert model.net.roi_heads.score_thresh == model.config.eval_score_threshold  # restored
     rt = package_vision(model_dir, tmp_path / "runtime")
     assert (rt / "manifest.json").is_file() and (rt / "model.safetensors").is_file()
     return rt

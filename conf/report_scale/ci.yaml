@@ -20,6 +20,8 @@ vision:
 missions:
   per_type: 2
   backends: [oracle, maskrcnn]
+  first_per_type: {maskrcnn: 1}  # the 60-step detector finds little, so each learned mission searches every
+                               # viewpoint (about 2 min on 2 cores): one mission of each type tests the path
   fidelity: fast
   limit: 0                     # 0 = every mission of the suite
 exploration:

@@ -3,7 +3,7 @@
     beast chat [--seed 3 | --scene F.yaml] [--out DIR]      talk to the agent; :show saves the camera image
     beast demo [--out DIR]                                  the scripted session of conf/runtime/demo.yaml -> GIF/MP4 + transcript
     beast missions --make-suite suite.jsonl --per-type 30 --seed 0
-    beast missions --file suite.jsonl --out DIR [--backend oracle|maskrcnn] [--fidelity fast] [--limit K] [--resume]
+    beast missions --file suite.jsonl --out DIR [--backend oracle|maskrcnn] [--fidelity fast] [--limit K] [--first-per-type K] [--resume]
 
 Bad input (a missing bundle, a malformed mission file, an unknown backend) is one line on stderr, exit 2.
 """
@@ -194,6 +194,10 @@ def missions(args: argparse.Namespace) -> None:
         rows = read_suite(args.file)
     except SuiteError as e:
         raise AgentInputError(str(e)) from None
+    if args.first_per_type < 0 or args.limit < 0:
+        raise AgentInputError("--first-per-type and --limit must be at least 0 (0: every mission)")
+    if args.first_per_type:
+        rows = _first_per_type(rows, args.first_per_type)
     if args.limit:
         rows = rows[: args.limit]
     out = Path(args.out)
@@ -251,6 +255,17 @@ def missions(args: argparse.Namespace) -> None:
     print(f"beast missions: {summary['n']} missions, success {100 * summary['success_rate']:.1f}%; wrote {out}")
 
 
+def _first_per_type(rows: list[dict], k: int) -> list[dict]:
+    """The first ``k`` missions of each type, in suite order."""
+    count: dict[str, int] = {}
+    keep = []
+    for r in rows:
+        count[r["type"]] = count.get(r["type"], 0) + 1
+        if count[r["type"]] <= k:
+            keep.append(r)
+    return keep
+
+
 def build_parser(command: str) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog=f"beast {command}", description=__doc__.splitlines()[0])
     ap.add_argument("--bundle", default=str(DEFAULT_BUNDLE), help="runtime bundle (default %(default)s)")
@@ -267,6 +282,9 @@ def build_parser(command: str) -> argparse.ArgumentParser:
         ap.add_argument("--file", help="the mission suite to run (JSONL; see runtime/agent/missions.py)")
         ap.add_argument("--out", help="output directory: summary.json, missions.jsonl, table4.md")
         ap.add_argument("--limit", type=int, default=0, help="run only the first K missions")
+        ap.add_argument(
+            "--first-per-type", type=int, default=0, help="run only the first K missions of each type (0: all)"
+        )
         ap.add_argument(
             "--resume",
             action="store_true",

@@ -125,8 +125,8 @@ class LearnedVision:
         return cls(VisionModel.from_pretrained(checkpoint_dir, device=device), score_threshold)
 
     def detect(self, view: View) -> list[Detection]:
-        dets = self.model.predict([np.ascontiguousarray(view.rgb)])[0]
         thr, focus = self.score_threshold, self.focus
+        dets = self.model.predict([np.ascontiguousarray(view.rgb)], score_threshold=min([thr, *focus.values()]))[0]
         return [Detection(d.label, d.mask, float(d.score)) for d in dets if d.score >= focus.get(d.label, thr)]
 
 

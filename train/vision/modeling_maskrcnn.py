@@ -91,9 +91,16 @@ class VisionModel(nn.Module):
         self.eval()
         device = next(self.parameters()).device
         tensors = [torch.from_numpy(im).permute(2, 0, 1).float().div(255.0).to(device) for im in images]
-        outputs = self.net(tensors)
-        if was_training:
-            self.train()
+        # boxes under the threshold are dropped before the mask head, not after it: the same detections,
+        # without masks computed for up to detections_per_image boxes nobody keeps
+        heads = self.net.roi_heads
+        keep_thr, heads.score_thresh = heads.score_thresh, thr - 1e-6  # torchvision keeps scores > it
+        try:
+            outputs = self.net(tensors)
+        finally:
+            heads.score_thresh = keep_thr
+            if was_training:
+                self.train()
         names = self.config.class_names
         result = []
         for out in outputs:
