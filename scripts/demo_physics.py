@@ -1,7 +1,7 @@
 """Render a heat-and-deliver mission in physics fidelity to an MP4: bread from the counter, heated in
 the microwave, delivered to the table, every motion through the robot's own controllers.
 
-    python scripts/demo_physics.py --out artifacts/demo_physics [--size 128] [--every 4] [--seed 0]
+    python scripts/demo_physics.py --out artifacts/demo_physics [--size 128] [--every 4] [--seed 7]
 
 A frame is rendered every ``--every`` control steps (a free camera following the robot, 128 px by
 default, beside the robot's head camera). The mission runs action by action and stops at the first
@@ -51,7 +51,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--size", type=int, default=128)
     ap.add_argument("--every", type=int, default=4, help="control steps between rendered frames")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=7, help="scene seed (7: the measured run in docs/BENCHMARKS.md)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
 

@@ -1300,10 +1300,16 @@ class PhysicsMotion(Motion):
         inward = self._side_axis(world, inward)
         # low down (on a microwave's floor) the solve from the arm's own joints ends with the hand 40
         # degrees down, and the fingers missed the bread: then every posture is solved from the level
-        # one, from a base rolled back to where the hand is level at the object (as ``_set_in_level``)
+        # one, from a base rolled back to where the hand is level at the object (as ``_set_in_level``).
+        # Always so in the boxes things are put into level (``place.regrasp_in``): from where the base
+        # stood after opening the microwave, the plain solve was 8 degrees off, and the hand stopped 4 cm
+        # short of the bread, the fingers closing on nothing
         kw: dict[str, Any] = {}
-        tol = math.radians(float(self.pc(world)["place"]["level_tolerance"]))
-        if self._solve_axis(world, point, inward, roll_range(world), None)[1] > tol:
+        pc = self.pc(world)["place"]
+        tol = math.radians(float(pc["level_tolerance"]))
+        loc = st.location_of(world, obj)
+        boxed = loc is not None and loc[1] in pc.get("regrasp_in", [])
+        if boxed or self._solve_axis(world, point, inward, roll_range(world), None)[1] > tol:
             roll = self._level_roll(world, [point], inward, also=[entry])
             if roll is not None:
                 kw = {"seed": np.asarray(world.cfg["robot"]["arm_level_qpos"], dtype=float), "roll": False}
