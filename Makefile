@@ -1,6 +1,6 @@
 # make setup  - create .venv and install the pinned stack (idempotent, fast when present)
 # make demo   - set-up, then the main job at its default scale, ending with the agent's scripted demo
-# make test   - set-up, then the whole test suite
+# make test   - set-up, then the whole test suite (two workers: pytest-xdist, a file per worker)
 PYTHON_BOOT ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -31,7 +31,7 @@ demo: setup
 	$(VENV)/bin/beast demo --out artifacts/demo
 
 test: setup
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q -n 2 --dist loadfile tests
 
 lint: setup
 	$(VENV)/bin/ruff check sim augment train eval runtime tests benchmarks
