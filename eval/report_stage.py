@@ -214,10 +214,10 @@ def validate(cfg: DictConfig) -> None:
         raise StageError("scale.vision.eval_frames must be >= 0 and scale.vision.max_minutes > 0")
     if s.missions.per_type < 1 or s.missions.limit < 0:
         raise StageError(f"scale.missions.per_type={s.missions.per_type}: must be at least 1 (limit >= 0)")
-    few = {b: k for b, k in s.missions.first_per_type.items() if b not in BACKENDS or k < 0}
-    if few:
+    wrong = {b: k for b, k in s.missions.first_per_type.items() if b not in BACKENDS or k < 0}
+    if wrong:
         raise StageError(
-            f"scale.missions.first_per_type={dict(few)}: keys must be backends {list(BACKENDS)}, values at least 0"
+            f"scale.missions.first_per_type={wrong}: keys must be backends {list(BACKENDS)}, values at least 0"
         )
     bad = [b for b in s.missions.backends if b not in BACKENDS]
     if bad:
