@@ -3,8 +3,10 @@
     python benchmarks/bench_vision.py --data artifacts/data/vision --checkpoint artifacts/checkpoints/vision
     python benchmarks/bench_vision.py --data /tmp/vis --max-frames 40 --ref-scenes 10     # oracle only
     python benchmarks/bench_vision.py --data D --checkpoint A --checkpoint B --views head   # side by side
+    python benchmarks/bench_vision.py --data D --checkpoint A --proposals 1000 --proposals 300 --ref-scenes 0
 
-``--views head`` keeps the robot's head-camera frames (the paper's kind of view), ``wrist`` the
+``--proposals N`` (repeatable) runs each checkpoint with the RPN keeping N proposals after NMS
+(the runtime's ``proposals`` setting; the model's own is 1,000). ``--views head`` keeps the robot's head-camera frames (the paper's kind of view), ``wrist`` the
 explorer's wrist-camera ones (``wrist_scan``, ``wrist_front``, ``inspect``), ``all`` both.
 
 Prints Markdown tables. Every figure is given for the ``oracle`` backend (ground-truth masks: the
@@ -146,7 +148,10 @@ def main() -> None:
     ap.add_argument("--max-frames", type=int, default=0)
     ap.add_argument("--ref-scenes", type=int, default=20)
     ap.add_argument("--ref-size", type=int, default=128)
+    ap.add_argument("--proposals", action="append", type=int, default=[], help="RPN proposals kept (repeat to compare)")
     args = ap.parse_args()
+    if any(n < 1 for n in args.proposals):
+        ap.error(f"--proposals must be positive counts, got {args.proposals}")
 
     from eval.vision_cli import evaluate_backend
     from runtime.grounding import Grounder, MaskRCNNBackend, OracleBackend
@@ -159,9 +164,11 @@ def main() -> None:
         frames = frames[: args.max_frames]
     backends = [("oracle", OracleBackend(classes), 0.5)]
     for ckpt in args.checkpoint:
-        b = MaskRCNNBackend(ckpt, "cpu", classes)
-        name = "maskrcnn" if len(args.checkpoint) == 1 else f"maskrcnn {Path(ckpt).name}"
-        backends.append((name, b, b.model.config.score_threshold))
+        for n in args.proposals or [None]:
+            b = MaskRCNNBackend(ckpt, "cpu", classes, proposals=n)
+            name = "maskrcnn" if len(args.checkpoint) == 1 else f"maskrcnn {Path(ckpt).name}"
+            name += "" if n is None else f" ({n} proposals)"
+            backends.append((name, b, b.model.config.score_threshold))
     items = referring_set(args.ref_scenes, args.ref_size)
     rows = []
     for name, backend, thr in backends:

@@ -263,6 +263,7 @@ class MaskRCNNBackend:
         device: str = "cpu",
         classes: list[str] | None = None,
         min_score: float | None = None,
+        proposals: int | None = None,
     ):
         from train.vision.modeling_maskrcnn import VisionModel
 
@@ -271,10 +272,11 @@ class MaskRCNNBackend:
         # detections below this are never returned (None: the model's own eval threshold, for metrics);
         # the runtime passes the lowest score its grounder uses, so no mask is computed for less
         self.min_score = None if min_score is None else float(min_score)
+        self.proposals = None if proposals is None else int(proposals)  # None: the model's own count
 
     def detect(self, observation: Any) -> list[Detection]:
         rgb = check_rgb(getattr(observation, "rgb", observation))
-        return self.model.predict([rgb], score_threshold=self.min_score)[0]
+        return self.model.predict([rgb], score_threshold=self.min_score, proposals=self.proposals)[0]
 
 
 def load_vision_config(path: str | Path | None = None) -> dict[str, Any]:
@@ -289,7 +291,10 @@ def make_backend(cfg: dict[str, Any] | None = None) -> VisionBackend:
     if name == "maskrcnn":
         scores = [cfg["score_threshold"], cfg.get("fallback_score_threshold")]
         lowest = min(float(x) for x in scores if x is not None)
-        return MaskRCNNBackend(cfg["checkpoint_dir"], str(cfg.get("device", "cpu")), vision_classes(), lowest)
+        proposals = cfg.get("proposals")
+        return MaskRCNNBackend(
+            cfg["checkpoint_dir"], str(cfg.get("device", "cpu")), vision_classes(), lowest, proposals
+        )
     raise ValueError(f"unknown vision backend {name!r}; use maskrcnn or oracle")
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 # process (an LLVM clash), so it is imported before any test renders
 import lerobot.datasets.lerobot_dataset  # noqa: F401
 import pytest
+import torch
 import torchvision.models.detection  # noqa: F401  (the same holds for torchvision)
 from hydra import compose, initialize_config_dir
 
@@ -23,6 +24,12 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 os.environ.setdefault("HF_DATASETS_OFFLINE", "1")
 os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
+# `make test` runs two pytest-xdist workers: each gets its share of the cores for torch, OpenMP and
+# Mesa's llvmpipe renderer (also in the commands the tests start), not a 2-core machine's two each
+THREADS = max(1, (os.cpu_count() or 1) // int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
+for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "LP_NUM_THREADS"):
+    os.environ.setdefault(_var, str(THREADS))
+torch.set_num_threads(THREADS)
 
 
 def compose_config(name: str, overrides: list[str] | None = None):
@@ -66,7 +73,7 @@ def tiny_bundle(small_data, tmp_path_factory) -> Path:
             "trainer.max_train_examples=400",
             "trainer.eval_splits=[compound]",
             "trainer.max_eval_examples=20",
-            "trainer.num_threads=2",
+            f"trainer.num_threads={THREADS}",
         ],
         cwd=root,
         env={"BEAST_ARTIFACTS": str(root / "artifacts")},

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from conftest import run_cli
+from conftest import THREADS, run_cli
 
 
 def test_pipeline_small_end_to_end(tmp_path):
@@ -14,7 +14,7 @@ def test_pipeline_small_end_to_end(tmp_path):
             "-m",
             "eval.pipeline",
             'augment=["experiment=small","progress=false"]',
-            'train=["experiment=predictor_tiny","progress=false","trainer.num_threads=2"]',
+            f'train=["experiment=predictor_tiny","progress=false","trainer.num_threads={THREADS}"]',
             'eval=["max_examples=20","baselines=[rule]","progress=false"]',
         ],
         cwd=tmp_path,

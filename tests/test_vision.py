@@ -71,6 +71,7 @@ def test_dataset_has_masks_classes_and_handles(dataset):
 
 
 def _train_cfg(root, tmp_path, **trainer):
+    from conftest import THREADS
     from hydra import compose, initialize_config_dir
 
     import train.vision.config  # noqa: F401
@@ -85,7 +86,7 @@ def _train_cfg(root, tmp_path, **trainer):
         "trainer.batch_size=2",
         "trainer.checkpoint_every_steps=1",
         "trainer.log_every_steps=1",
-        "trainer.num_threads=2",
+        f"trainer.num_threads={THREADS}",
     ] + [f"trainer.{k}={v}" for k, v in trainer.items()]
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return compose("train_vision", overrides=overrides)
@@ -126,6 +127,15 @@ def _train_and_package(dataset, tmp_path):
     assert [(d.label, round(d.score, 6)) for d in above] == [(d.label, round(d.score, 6)) for d in kept]
     assert all((a.mask == k.mask).mean() > 0.99 for a, k in zip(above, kept, strict=True))
     assert model.net.roi_heads.score_thresh == model.config.eval_score_threshold  # restored
+    # a proposal cap: the box and mask heads see at most that many regions, for that call only
+    seen: list[int] = []
+    hook = model.net.roi_heads.register_forward_pre_hook(lambda _m, a: seen.append(len(a[1][0])))
+    model.predict(rgb, score_threshold=0.0, proposals=5)
+    model.predict(rgb, score_threshold=0.0)
+    hook.remove()
+    assert seen[0] <= 5 < seen[1], seen
+    with pytest.raises(ValueError, match="positive"):
+        model.predict(rgb, proposals=0)
     rt = package_vision(model_dir, tmp_path / "runtime")
     assert (rt / "manifest.json").is_file() and (rt / "model.safetensors").is_file()
     return rt

@@ -5,6 +5,7 @@ vision:
   min_pixels: 8              # an instance mask with fewer pixels is dropped
   checkpoint_dir: artifacts/runtime_vision   # maskrcnn: the packaged weights (beast-train-vision)
   score_threshold: 0.5       # maskrcnn: detections below this confidence are dropped
+  proposals: 300             # maskrcnn: region proposals kept after the RPN (as conf/runtime/vision.yaml)
 
 camera:                      # the virtual wrist camera ("move wrist camera to [position]")
   size: 128                  # square image, pixels

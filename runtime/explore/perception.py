@@ -114,19 +114,23 @@ class LearnedVision:
 
     name = "maskrcnn"
 
-    def __init__(self, model: Any, score_threshold: float = 0.5):
+    def __init__(self, model: Any, score_threshold: float = 0.5, proposals: int | None = None):
         self.model, self.score_threshold = model, float(score_threshold)
+        self.proposals = None if proposals is None else int(proposals)  # None: the model's own count
         self.focus: dict[str, float] = {}  # label -> a lower threshold for what is being searched for
 
     @classmethod
-    def from_checkpoint(cls, checkpoint_dir: str, score_threshold: float = 0.5, device: str = "cpu") -> LearnedVision:
+    def from_checkpoint(
+        cls, checkpoint_dir: str, score_threshold: float = 0.5, device: str = "cpu", proposals: int | None = None
+    ) -> LearnedVision:
         from train.vision.modeling_maskrcnn import VisionModel
 
-        return cls(VisionModel.from_pretrained(checkpoint_dir, device=device), score_threshold)
+        return cls(VisionModel.from_pretrained(checkpoint_dir, device=device), score_threshold, proposals)
 
     def detect(self, view: View) -> list[Detection]:
         thr, focus = self.score_threshold, self.focus
-        dets = self.model.predict([np.ascontiguousarray(view.rgb)], score_threshold=min([thr, *focus.values()]))[0]
+        rgb = np.ascontiguousarray(view.rgb)
+        dets = self.model.predict([rgb], score_threshold=min([thr, *focus.values()]), proposals=self.proposals)[0]
         return [Detection(d.label, d.mask, float(d.score)) for d in dets if d.score >= focus.get(d.label, thr)]
 
 
@@ -135,7 +139,8 @@ def make_backend(name: str, cfg: dict[str, Any]) -> VisionBackend:
         return OracleVision(int(cfg["vision"]["min_pixels"]))
     if name == "maskrcnn":
         v = cfg["vision"]
-        return LearnedVision.from_checkpoint(str(v["checkpoint_dir"]), float(v.get("score_threshold", 0.5)))
+        thr, proposals = float(v.get("score_threshold", 0.5)), v.get("proposals")
+        return LearnedVision.from_checkpoint(str(v["checkpoint_dir"]), thr, proposals=proposals)
     raise ValueError(f"unknown vision backend {name!r}; use oracle or maskrcnn")
 
 

@@ -78,9 +78,17 @@ class VisionModel(nn.Module):
 
     @torch.no_grad()
     def predict(
-        self, frames: list[np.ndarray] | np.ndarray, score_threshold: float | None = None
+        self,
+        frames: list[np.ndarray] | np.ndarray,
+        score_threshold: float | None = None,
+        proposals: int | None = None,
     ) -> list[list[Detection]]:
-        """Detections per frame, at ``score_threshold`` (default: the config's eval threshold)."""
+        """Detections per frame, at ``score_threshold`` (default: the config's eval threshold).
+
+        ``proposals`` caps the region proposals kept after the RPN's NMS for this call (default: the
+        model's own, 1,000); box and mask heads then run on at most that many regions."""
+        if proposals is not None and int(proposals) < 1:
+            raise ValueError(f"proposals must be a positive count, got {proposals}")
         if isinstance(frames, np.ndarray) and frames.ndim == 3:
             frames = [frames]
         thr = self.config.eval_score_threshold if score_threshold is None else float(score_threshold)
@@ -93,12 +101,16 @@ class VisionModel(nn.Module):
         tensors = [torch.from_numpy(im).permute(2, 0, 1).float().div(255.0).to(device) for im in images]
         # boxes under the threshold are dropped before the mask head, not after it: the same detections,
         # without masks computed for up to detections_per_image boxes nobody keeps
-        heads = self.net.roi_heads
+        heads, rpn = self.net.roi_heads, self.net.rpn
         keep_thr, heads.score_thresh = heads.score_thresh, thr - 1e-6  # torchvision keeps scores > it
+        keep_top = rpn._post_nms_top_n["testing"]
+        if proposals is not None:
+            rpn._post_nms_top_n["testing"] = int(proposals)
         try:
             outputs = self.net(tensors)
         finally:
             heads.score_thresh = keep_thr
+            rpn._post_nms_top_n["testing"] = keep_top
             if was_training:
                 self.train()
         names = self.config.class_names
