@@ -1,7 +1,7 @@
 """Table 4 at scale, run type by type and resumable across sessions, with its results kept in the repository.
 
     python benchmarks/table4_runs.py run --out benchmarks/results/physics_oracle --fidelity physics \\
-        [--backend oracle] [--vision-dir DIR] [--types pickup_deliver ...] [--per-type 30] [--seed 5000]
+        [--backend oracle] [--vision-dir DIR] [--types pickup_deliver ...] [--per-type 30] [--seed 5000] [--first N]
     python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...]
 
 ``run`` generates the suite (``beast missions --make-suite``: the same seeds give the same file, so it
@@ -9,7 +9,8 @@ is not kept; the checkpoint's content hash catches a suite that changed) and run
 type at a time with ``beast missions --resume``: each type's finished missions are appended to
 ``OUT/.<type>.partial.jsonl`` as they end, and a complete type is written to ``OUT/<type>/``
 (summary.json, missions.jsonl, table4.md). A type that is complete is skipped, a partial one goes on
-where it stopped. A physics mission takes 85-110 s on one core, so 30 missions of 12 types are about
+where it stopped. ``--first N`` runs each type only until its first N missions are done (``beast
+missions --stop-after``; a later ``run`` goes on): a first pass over every type, then the rest. A physics mission takes 85-110 s on one core, so 30 missions of 12 types are about
 10 h: commit OUT now and then, and a later session (a new machine, a new checkout) goes on from it.
 ``OUT/run.json`` holds the settings (another backend, fidelity or suite into the same OUT is refused);
 ``OUT/runs.jsonl`` says which commit and which runtime bundle ran which missions, so a table that
@@ -113,6 +114,9 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    if args.first < 0:
+        print(f"table4_runs: error: --first must be at least 0 (0: every mission), got {args.first}", file=sys.stderr)
+        return 2
     settings = {"backend": args.backend, "fidelity": args.fidelity, "per_type": args.per_type, "seed": args.seed}
     settings["vision"] = Path(args.vision_dir).name if args.vision_dir else None
     have = json.loads((out / "run.json").read_text()) if (out / "run.json").is_file() else None
@@ -145,6 +149,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"table4_runs: {t} is complete ({len(rows)} missions); skipped", file=sys.stderr)
             continue
         n = len(read_suite(sdir / f"{t}.jsonl"))
+        if args.first and len(rows) >= args.first:
+            print(f"table4_runs: {t} has {len(rows)} of {n} missions (--first {args.first}); skipped", file=sys.stderr)
+            continue
         log = {
             "type": t,
             "started": datetime.datetime.now().isoformat(timespec="seconds"),
@@ -161,7 +168,10 @@ def run(args: argparse.Namespace) -> int:
         argv += ["--backend", args.backend, "--fidelity", args.fidelity, "--bundle", str(bundle)]
         if args.vision_dir:
             argv += ["--vision-dir", args.vision_dir]
-        print(f"table4_runs: {t}: {len(rows)} of {n} missions done, running the rest", file=sys.stderr)
+        if args.first:
+            argv += ["--stop-after", str(args.first - len(rows))]
+        what = f"up to {args.first}" if args.first else "the rest"
+        print(f"table4_runs: {t}: {len(rows)} of {n} missions done, running {what}", file=sys.stderr)
         mark = sdir / f"{t}.running"  # in the git-ignored suites folder: `table` tells running from stopped
         mark.write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname()}))
         try:
@@ -267,6 +277,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--types", nargs="+", help="mission types, in this order (default: all)")
     r.add_argument("--per-type", type=int, default=30)
     r.add_argument("--seed", type=int, default=5000)
+    r.add_argument("--first", type=int, default=0, help="run each type up to its first N missions (0: all)")
     t = sub.add_parser("table", help="print what has run so far")
     t.add_argument("--out", nargs="+", required=True, help="results directories, one column each")
     t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")

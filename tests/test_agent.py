@@ -17,7 +17,7 @@ from runtime.agent.action_queue import ActionQueue, AgentAction
 from runtime.agent.agent import ActionPredictor, BeastAgent, load_agent_config
 from runtime.agent.dialog import NO, OTHER, YES, DialogManager, classify_dialog_act
 from runtime.agent.history import ActionHistory, HistoryEntry
-from runtime.agent.missions import SuiteError, make_suite, read_suite, run_mission, write_suite
+from runtime.agent.missions import Checkpoint, SuiteError, make_suite, read_suite, run_mission, write_suite
 from sim.ontology import default_ontology
 from sim.scene import ObjectSpec, sample_scene
 
@@ -552,12 +552,17 @@ def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_p
     res = run_cli([*moved, "--resume"], ROOT)
     assert res.returncode == 2 and "suite_sha256" in res.stderr.strip().splitlines()[-1]
     other.write_text(suite.read_text())
-    res = run_cli([*moved, "--resume", "--limit", "3"], ROOT)
+    k = len(done) + 2  # the kept missions and two more
+    ids = [r["id"] for r in read_suite(suite)[:k]]
+    res = run_cli([*moved, "--resume", "--limit", str(k), "--stop-after", "1"], ROOT)  # a chunk: one, then stop
+    assert res.returncode == 0 and "--resume" in res.stdout.strip().splitlines()[-1], res.stderr[-2000:]
+    assert not out.exists() and [r["id"] for r in Checkpoint.read(partial)[1]] == ids[:-1]
+    res = run_cli([*moved, "--resume", "--limit", str(k)], ROOT)
     assert res.returncode == 0, res.stderr[-2000:]
     results = [json.loads(x) for x in (out / "missions.jsonl").read_text().splitlines()]
-    assert [r["id"] for r in results] == [r["id"] for r in read_suite(suite)[:3]]
+    assert [r["id"] for r in results] == ids
     assert results[0]["seconds"] == -1.0  # taken over, not run again
-    assert json.loads((out / "summary.json").read_text())["n"] == 3 and not partial.exists()
+    assert json.loads((out / "summary.json").read_text())["n"] == k and not partial.exists()
 
 
 def test_first_per_type_keeps_suite_order():

@@ -3,7 +3,7 @@
     beast chat [--seed 3 | --scene F.yaml] [--out DIR]      talk to the agent; :show saves the camera image
     beast demo [--out DIR]                                  the scripted session of conf/runtime/demo.yaml -> GIF/MP4 + transcript
     beast missions --make-suite suite.jsonl --per-type 30 --seed 0
-    beast missions --file suite.jsonl --out DIR [--backend oracle|maskrcnn] [--fidelity fast] [--limit K] [--first-per-type K] [--resume]
+    beast missions --file suite.jsonl --out DIR [--backend oracle|maskrcnn] [--fidelity fast] [--limit K] [--first-per-type K] [--resume] [--stop-after K]
 
 Bad input (a missing bundle, a malformed mission file, an unknown backend) is one line on stderr, exit 2.
 """
@@ -194,8 +194,8 @@ def missions(args: argparse.Namespace) -> None:
         rows = read_suite(args.file)
     except SuiteError as e:
         raise AgentInputError(str(e)) from None
-    if args.first_per_type < 0 or args.limit < 0:
-        raise AgentInputError("--first-per-type and --limit must be at least 0 (0: every mission)")
+    if args.first_per_type < 0 or args.limit < 0 or args.stop_after < 0:
+        raise AgentInputError("--first-per-type, --limit and --stop-after must be at least 0 (0: every mission)")
     if args.first_per_type:
         rows = _first_per_type(rows, args.first_per_type)
     if args.limit:
@@ -217,6 +217,9 @@ def missions(args: argparse.Namespace) -> None:
         raise AgentInputError(str(e)) from None
     results = [done[r["id"]] for r in rows if r["id"] in done]
     todo = [r for r in rows if r["id"] not in done]
+    # --stop-after: a chunk of the run; the checkpoint stays and --resume goes on with the rest
+    stopping = bool(args.stop_after) and len(todo) > args.stop_after
+    todo = todo[: args.stop_after] if stopping else todo
     from tqdm import tqdm
 
     from sim.world import World
@@ -241,6 +244,14 @@ def missions(args: argparse.Namespace) -> None:
             file=sys.stderr,
         )
         raise SystemExit(130) from None
+    if stopping:
+        ckpt.close(remove=False)
+        ok = sum(r["success"] for r in results)
+        print(
+            f"beast missions: ran {len(todo)} (--stop-after); {len(results)} of {len(rows)} missions done, "
+            f"{ok} succeeded; they are kept in {ckpt.path}, and the same command with --resume goes on"
+        )
+        return
     order = {r["id"]: i for i, r in enumerate(rows)}
     results.sort(key=lambda r: order[r["id"]])
     summary = summarise(results, args.backend, args.fidelity)
@@ -284,6 +295,12 @@ def build_parser(command: str) -> argparse.ArgumentParser:
         ap.add_argument("--limit", type=int, default=0, help="run only the first K missions")
         ap.add_argument(
             "--first-per-type", type=int, default=0, help="run only the first K missions of each type (0: all)"
+        )
+        ap.add_argument(
+            "--stop-after",
+            type=int,
+            default=0,
+            help="run at most K missions now and keep the checkpoint; --resume goes on (0: to the end)",
         )
         ap.add_argument(
             "--resume",
