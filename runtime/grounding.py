@@ -265,14 +265,14 @@ class MaskRCNNBackend:
         min_score: float | None = None,
         proposals: int | None = None,
     ):
-        from train.vision.modeling_maskrcnn import VisionModel
+        from train.vision.modeling_maskrcnn import VisionModel, proposal_count
 
         self.model = VisionModel.from_pretrained(checkpoint_dir, class_names=classes, device=device)
         self.classes = list(self.model.config.class_names)
         # detections below this are never returned (None: the model's own eval threshold, for metrics);
         # the runtime passes the lowest score its grounder uses, so no mask is computed for less
         self.min_score = None if min_score is None else float(min_score)
-        self.proposals = None if proposals is None else int(proposals)  # None: the model's own count
+        self.proposals = proposal_count(proposals)  # None: the model's own count
 
     def detect(self, observation: Any) -> list[Detection]:
         rgb = check_rgb(getattr(observation, "rgb", observation))

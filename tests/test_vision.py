@@ -389,6 +389,13 @@ def test_bad_input_gives_clear_errors_or_empty_results():
     empty = arena_metrics([[]], [GroundTruth(np.full((4, 4), -1), [], {})], ["mug"])
     assert empty["arena_mAP"] == 0.0 and empty["predictions"] == 0
     assert coco_metrics([[]], [GroundTruth(np.full((4, 4), -1), [], {})], ["mug"])["mAP"] == 0.0
+    # the runtime's proposal cap (conf/runtime/vision.yaml `proposals`) is checked where it is read
+    from train.vision.modeling_maskrcnn import proposal_count
+
+    assert proposal_count(None) is None and proposal_count(300) == 300 and proposal_count(300.0) == 300
+    for bad in (0, -5, 2.5, "300", True):
+        with pytest.raises(ValueError, match="positive whole count"):
+            proposal_count(bad)
 
 
 def test_a_frame_without_instances_gives_empty_targets():

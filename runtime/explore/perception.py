@@ -115,8 +115,10 @@ class LearnedVision:
     name = "maskrcnn"
 
     def __init__(self, model: Any, score_threshold: float = 0.5, proposals: int | None = None):
+        from train.vision.modeling_maskrcnn import proposal_count
+
         self.model, self.score_threshold = model, float(score_threshold)
-        self.proposals = None if proposals is None else int(proposals)  # None: the model's own count
+        self.proposals = proposal_count(proposals)  # None: the model's own count
         self.focus: dict[str, float] = {}  # label -> a lower threshold for what is being searched for
 
     @classmethod

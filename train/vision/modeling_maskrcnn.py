@@ -10,6 +10,7 @@ together (the class list is in the config).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -67,6 +68,15 @@ def build_maskrcnn(config: MaskRCNNConfig) -> nn.Module:
     )
 
 
+def proposal_count(n: Any) -> int | None:
+    """A region-proposal cap from a config or argument (None: the model's own); a ValueError unless positive."""
+    if n is None:
+        return None
+    if isinstance(n, bool) or not isinstance(n, int | float) or int(n) != n or int(n) < 1:
+        raise ValueError(f"vision proposals must be a positive whole count (or null: the model's own), got {n!r}")
+    return int(n)
+
+
 class VisionModel(nn.Module):
     def __init__(self, config: MaskRCNNConfig):
         super().__init__()
@@ -87,8 +97,7 @@ class VisionModel(nn.Module):
 
         ``proposals`` caps the region proposals kept after the RPN's NMS for this call (default: the
         model's own, 1,000); box and mask heads then run on at most that many regions."""
-        if proposals is not None and int(proposals) < 1:
-            raise ValueError(f"proposals must be a positive count, got {proposals}")
+        proposals = proposal_count(proposals)
         if isinstance(frames, np.ndarray) and frames.ndim == 3:
             frames = [frames]
         thr = self.config.eval_score_threshold if score_threshold is None else float(score_threshold)
@@ -105,7 +114,7 @@ class VisionModel(nn.Module):
         keep_thr, heads.score_thresh = heads.score_thresh, thr - 1e-6  # torchvision keeps scores > it
         keep_top = rpn._post_nms_top_n["testing"]
         if proposals is not None:
-            rpn._post_nms_top_n["testing"] = int(proposals)
+            rpn._post_nms_top_n["testing"] = proposals
         try:
             outputs = self.net(tensors)
         finally:
