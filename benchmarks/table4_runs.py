@@ -2,7 +2,7 @@
 
     python benchmarks/table4_runs.py run --out benchmarks/results/physics_oracle --fidelity physics \\
         [--backend oracle] [--vision-dir DIR] [--types pickup_deliver ...] [--per-type 30] [--seed 5000] [--first N]
-    python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...]
+    python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...] [--common]
 
 ``run`` generates the suite (``beast missions --make-suite``: the same seeds give the same file, so it
 is not kept; the checkpoint's content hash catches a suite that changed) and runs it one mission
@@ -17,7 +17,8 @@ missions --stop-after``; a later ``run`` goes on): a first pass over every type,
 mixes commits says so.
 
 ``table`` prints per type how many missions have run, how many succeeded, the mean wall time, and
-the failed steps by status, for one or more OUT directories side by side with the paper's numbers.
+the failed steps by status, for one or more OUT directories side by side with the paper's numbers
+(``--common``: per type only the missions that every OUT has run, for a like-for-like comparison).
 A type not yet complete is "running" while a ``run`` on this machine is at it (its process is
 alive; ``suites/<type>.running`` says which), else "stopped".
 """
@@ -196,6 +197,13 @@ def _running(out: Path, t: str) -> bool:
     return True
 
 
+def _suite_shas(out: Path) -> dict[str, str]:
+    """Mission type -> the sha256 of the suite its missions in ``out`` came from (runs.jsonl)."""
+    f = out / "runs.jsonl"
+    rows = [json.loads(x) for x in f.read_text().splitlines() if x.strip()] if f.is_file() else []
+    return {r["type"]: r["suite_sha256"] for r in rows if r.get("suite_sha256")}
+
+
 def table(args: argparse.Namespace) -> int:
     outs = [Path(o) for o in args.out]
     missing = [o for o in outs if not o.is_dir()]
@@ -212,8 +220,21 @@ def table(args: argparse.Namespace) -> int:
     fails: list[Counter] = [Counter() for _ in outs]
     for t in MISSION_TYPES:
         cells = []
+        runs = [finished(o, t) for o in outs]
+        # --common: only the missions every directory has run (the same suite, so the same missions)
+        common = set.intersection(*({r["id"] for r in rows} for rows, _ in runs)) if args.common else None
+        shas = {_suite_shas(o).get(t) for o in outs} - {None}
+        if common and len(shas) > 1:
+            print(
+                f"table4_runs: error: --common: the {t} missions of {', '.join(map(str, outs))} are from "
+                "different suites (runs.jsonl suite_sha256), so the same id is not the same mission",
+                file=sys.stderr,
+            )
+            return 2
         for i, o in enumerate(outs):
-            rows, complete = finished(o, t)
+            rows, complete = runs[i]
+            if common is not None:
+                rows = [r for r in rows if r["id"] in common]
             if not rows:
                 cells.append("-")
                 continue
@@ -281,6 +302,7 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("table", help="print what has run so far")
     t.add_argument("--out", nargs="+", required=True, help="results directories, one column each")
     t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")
+    t.add_argument("--common", action="store_true", help="count only the missions every --out has run")
     args = ap.parse_args(argv)
     try:
         return run(args) if args.cmd == "run" else table(args)
