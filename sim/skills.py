@@ -458,9 +458,15 @@ class _OpenClose(Skill):
         fx = world.env.fixtures[target]
         local = "door_hinge" if "door_hinge" in fx.joint_specs_local else "tray_slide"
         spec = fx.joint_specs_local[local]
+        goal = spec.open if self.opening else spec.closed
+        q = float(world.d.joint(fx.name_of(local)).qpos[0])
+        if abs(q - goal) <= world.cfg["already_there"] * abs(spec.open - spec.closed):
+            # nothing to do (a scene that starts with the door open): in physics, taking the handle of a
+            # door that is already open and following no arc pushed it shut, and the open "failed"
+            return f"{target} already {'open' if self.opening else 'closed'}", None
         if not self.opening and local == "door_hinge" and st.door_blockers(world, target, closing=True):
             raise Failure("TargetInaccessible", f"something is blocking the {target} door")
-        self.motion.actuate(world, fx.name_of(local), spec.open if self.opening else spec.closed, fx.name_of("handle"))
+        self.motion.actuate(world, fx.name_of(local), goal, fx.name_of("handle"))
         if not self.opening and target == "fridge":
             st.chill_contents(world)
         return f"{target} {'open' if self.opening else 'closed'}", None

@@ -366,6 +366,23 @@ def test_door_is_followed_along_its_arc(world):
     assert len({tuple(np.round(t.target, 3)) for t in held}) >= 2  # the handle moved and the gripper kept it
 
 
+def test_opening_what_is_open_succeeds_without_moving(world):
+    """A scene may start with a door open; "open" then has nothing to do (in physics, taking the handle
+    and following no arc pushed the door shut), and "close" on a closed door likewise."""
+    from sim.scene import SceneSpec
+
+    spec = SceneSpec.load(world.spec_path)
+    spec.fixtures["fridge"].open = True
+    world.reset(spec)
+    hinge = world.env.fixtures["fridge"].name_of("door_hinge")
+    q0 = float(world.d.joint(hinge).qpos[0])
+    out = world.execute([("goto", "fridge"), ("open", "fridge")])
+    assert [r.status for r in out] == ["ActionSuccessful"] * 2 and out[1].message == "fridge already open"
+    assert float(world.d.joint(hinge).qpos[0]) == q0 and ("open", "fridge") in world.predicates()
+    out = world.execute([("close", "fridge"), ("close", "fridge")])
+    assert [r.message for r in out] == ["fridge closed", "fridge already closed"] and all(r.success for r in out)
+
+
 def test_unreachable_reach_is_target_out_of_range(world):
     world.reset(world.spec_path)
     out = world.execute([("goto", "counter"), ("pickup", "bread"), ("goto", "trash_can"), ("place", "trash_can")])

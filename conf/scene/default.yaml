@@ -196,6 +196,10 @@ lamp_off_rgba: [0.35, 0.35, 0.3, 1.0]
 display_on_rgba: [0.1, 0.9, 0.2, 1.0]
 water_rgba: [0.3, 0.5, 1.0, 0.6]
 
+# open/close on a door or drawer already within this fraction of its travel from the goal: nothing
+# to do, ActionSuccessful ("cabinet already open"); a scene may start with a door open
+already_there: 0.1
+
 # Receptacle capacity (objects at once); receptacles not listed hold what fits on their region.
 capacity: {microwave: 1, time_machine: 1, color_changer: 1, bowl: 1, plate: 1, fuse_box: 0}
 
