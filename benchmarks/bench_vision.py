@@ -150,8 +150,13 @@ def main() -> None:
     ap.add_argument("--ref-size", type=int, default=128)
     ap.add_argument("--proposals", action="append", type=int, default=[], help="RPN proposals kept (repeat to compare)")
     args = ap.parse_args()
-    if any(n < 1 for n in args.proposals):
-        ap.error(f"--proposals must be positive counts, got {args.proposals}")
+    from train.vision.modeling_maskrcnn import proposal_count
+
+    for n in args.proposals:
+        try:
+            proposal_count(n)
+        except ValueError as e:
+            ap.error(f"--proposals: {e}")
 
     from eval.vision_cli import evaluate_backend
     from runtime.grounding import Grounder, MaskRCNNBackend, OracleBackend

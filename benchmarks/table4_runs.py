@@ -132,9 +132,7 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "run.json").write_text(json.dumps(settings, indent=1) + "\n")
     sdir = suites(out, args.per_type, args.seed)
-    logged = (
-        [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines()] if (out / "runs.jsonl").is_file() else []
-    )
+    logged = _runs(out)
     for t in types:
         rows, complete = finished(out, t)
         sha = hashlib.sha256((sdir / f"{t}.jsonl").read_bytes()).hexdigest()
@@ -197,11 +195,10 @@ def _running(out: Path, t: str) -> bool:
     return True
 
 
-def _suite_shas(out: Path) -> dict[str, str]:
-    """Mission type -> the sha256 of the suite its missions in ``out`` came from (runs.jsonl)."""
+def _runs(out: Path) -> list[dict[str, Any]]:
+    """The parts of the run in ``out`` (runs.jsonl: type, commit, bundle, suite_sha256), oldest first."""
     f = out / "runs.jsonl"
-    rows = [json.loads(x) for x in f.read_text().splitlines() if x.strip()] if f.is_file() else []
-    return {r["type"]: r["suite_sha256"] for r in rows if r.get("suite_sha256")}
+    return [json.loads(x) for x in f.read_text().splitlines() if x.strip()] if f.is_file() else []
 
 
 def table(args: argparse.Namespace) -> int:
@@ -218,13 +215,14 @@ def table(args: argparse.Namespace) -> int:
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     totals = [[0, 0, 0.0] for _ in outs]
     fails: list[Counter] = [Counter() for _ in outs]
+    # per directory: mission type -> the sha256 of the suite its missions came from
+    suite_shas = [{r["type"]: r["suite_sha256"] for r in _runs(o) if r.get("suite_sha256")} for o in outs]
     for t in MISSION_TYPES:
         cells = []
         runs = [finished(o, t) for o in outs]
         # --common: only the missions every directory has run (the same suite, so the same missions)
         common = set.intersection(*({r["id"] for r in rows} for rows, _ in runs)) if args.common else None
-        shas = {_suite_shas(o).get(t) for o in outs} - {None}
-        if common and len(shas) > 1:
+        if common and len({sha.get(t) for sha in suite_shas} - {None}) > 1:
             print(
                 f"table4_runs: error: --common: the {t} missions of {', '.join(map(str, outs))} are from "
                 "different suites (runs.jsonl suite_sha256), so the same id is not the same mission",
@@ -260,11 +258,7 @@ def table(args: argparse.Namespace) -> int:
     for o, (_ok, n, secs), f in zip(outs, totals, fails, strict=True):
         if n:
             print(f"\n{o.name}: {n} missions, {secs / n:.1f} s per mission")
-            runs = (
-                [json.loads(x) for x in (o / "runs.jsonl").read_text().splitlines()]
-                if (o / "runs.jsonl").is_file()
-                else []
-            )
+            runs = _runs(o)
             commits = sorted({f"{r['commit']}{'+dirty' if r['dirty'] else ''} (bundle {r['bundle']})" for r in runs})
             if commits:
                 print(f"  ran at: {', '.join(commits)}")
