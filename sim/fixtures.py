@@ -25,6 +25,8 @@ from typing import Any
 
 from robosuite.models.objects import MujocoXMLObject
 
+from sim.scene import LAMP_BASE
+
 _XML_DIR = Path(tempfile.mkdtemp(prefix="beast_mjcf_"))
 
 # Colours of accents that are not part of the scene's colour attributes.
@@ -394,15 +396,15 @@ def _lamp(symbol: str, dims: dict, rgba) -> Fixture:
     x = Mjcf(symbol)
     x.materials.append('<material name="bulb" rgba="0.35 0.35 0.3 1" emission="0" specular="0.2"/>')
     parts = [
-        x.cyl((0, 0, 0.02), 0.15, 0.02, rgba, "body"),
+        x.cyl((0, 0, 0.02), LAMP_BASE / 2, 0.02, rgba, "body"),
         x.cyl((0, 0, h / 2), 0.015, h / 2, METAL, "pole"),
         f'<geom name="bulb" type="sphere" pos="0 0 {h + r:.4g}" size="{r:.4g}" material="bulb" group="0"/>',
         f'<light name="light" pos="0 0 {h + r:.4g}" dir="0 0 -1" diffuse="0.9 0.85 0.7" active="false" '
         f'castshadow="false" attenuation="1 0.2 0"/>',
         Mjcf.site("press", (0, 0, h * 0.6)),
     ]
-    xml = x.document("".join(parts), (0.15, 0.15, (h + 2 * r) / 2), 0.0)
-    return Fixture(symbol, xml, (0.3, 0.3, h + 2 * r), {}, {}, (), ("body",))
+    xml = x.document("".join(parts), (LAMP_BASE / 2, LAMP_BASE / 2, (h + 2 * r) / 2), 0.0)
+    return Fixture(symbol, xml, (LAMP_BASE, LAMP_BASE, h + 2 * r), {}, {}, (), ("body",))
 
 
 def _shelf(symbol: str, dims: dict, rgba) -> Fixture:

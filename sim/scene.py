@@ -245,6 +245,76 @@ class SceneGeometry:
         return 4 * hx * hy
 
 
+def fixture_footprint(cfg: dict[str, Any], name: str, swing: bool = False) -> tuple[float, float, float]:
+    """(back, front, half width) of a fixture's floor footprint in its own frame (front is +x).
+
+    ``swing``: the front reaches as far as the part that opens does: a door leaf (its width, the
+    leaf standing out at its open angle, and ``sampler.handle_out`` to the side for its handle) or
+    a drawer's travel. The sizes are conf ``fixtures:``,
+    as the builders in :mod:`sim.fixtures` use them (a lamp stands on a 0.3 m disc).
+    """
+    dims = cfg["fixtures"][name]
+    width = float(dims.get("width", LAMP_BASE)) + float(dims.get("panel", 0.0))  # a device's side panel
+    depth = float(dims.get("depth", width))
+    front, half = depth / 2, width / 2
+    if swing and "open_angle" in dims:
+        front += width
+        half += float(cfg["sampler"].get("handle_out", 0.0))  # the open leaf's handle faces sideways
+    elif swing and "travel" in dims:
+        front += float(dims["travel"])
+    return -depth / 2, front, half
+
+
+#: diameter of a floor lamp's base disc (m), the lamp's footprint
+LAMP_BASE = 0.3
+
+
+def _rectangle(cfg: dict[str, Any], name: str, x: float, y: float, swing: bool) -> np.ndarray:
+    """The footprint's four corners in the room, for the fixture at (x, y) facing the room centre."""
+    back, front, half = fixture_footprint(cfg, name, swing)
+    yaw = float(np.arctan2(-y, -x))
+    c, s = np.cos(yaw), np.sin(yaw)
+    local = np.array([(back, -half), (front, -half), (front, half), (back, half)])
+    return np.array([x, y]) + local @ np.array([[c, s], [-s, c]])
+
+
+@functools.lru_cache(maxsize=8)
+def _clash_table(key: str) -> np.ndarray:
+    """[fixture a, slot i, fixture b, slot j]: whether a at slot i and b at slot j clash, for the conf
+    serialised in ``key``: their bodies overlap, or one's opening door or drawer would sweep into the
+    other's body, nearer than ``sampler.fixture_clearance``. Separating axes, vectorised over all
+    pairs (computed once per conf)."""
+    cfg = json.loads(key)
+    names, slots = list(cfg["fixtures"]), cfg["slots"]
+    clear = float(cfg["sampler"].get("fixture_clearance", 0.0))
+    body = np.array([[_rectangle(cfg, n, *xy, swing=False) for xy in slots] for n in names])  # F S 4 2
+    sweep = np.array([[_rectangle(cfg, n, *xy, swing=True) for xy in slots] for n in names])
+    F, S = len(names), len(slots)
+
+    def apart(a: np.ndarray, b: np.ndarray) -> np.ndarray:  # (N 4 2), (M 4 2) -> N M
+        def normals(p: np.ndarray) -> np.ndarray:
+            e = np.roll(p, -1, axis=1) - p
+            n = np.stack([-e[..., 1], e[..., 0]], axis=-1)
+            return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+        out = np.zeros((len(a), len(b)), bool)
+        for axes, a_side in ((normals(a), True), (normals(b), False)):
+            # projections of both polygons on each edge normal of one of them
+            if a_side:
+                pa = np.einsum("nkd,ncd->nkc", axes, a)[:, None]  # N 1 4axes 4pts
+                pb = np.einsum("nkd,mcd->nmkc", axes, b)
+            else:
+                pa = np.einsum("mkd,ncd->nmkc", axes, a)
+                pb = np.einsum("mkd,mcd->mkc", axes, b)[None]
+            sep = (pa.max(-1) + clear <= pb.min(-1)) | (pb.max(-1) + clear <= pa.min(-1))
+            out |= sep.any(-1)
+        return out
+
+    b2, s2 = body.reshape(F * S, 4, 2), sweep.reshape(F * S, 4, 2)
+    clash = ~(apart(s2, b2) & apart(b2, s2))
+    return clash.reshape(F, S, F, S)
+
+
 def sample_scene(
     seed: int,
     cfg: dict[str, Any] | None = None,
@@ -263,7 +333,23 @@ def sample_scene(
     s = cfg["sampler"]
     rng = np.random.default_rng([seed, attempt] if attempt else seed)
     names = list(cfg["fixtures"])
-    slot_ids = rng.permutation(len(cfg["slots"]))[: len(names)] if s["shuffle_layout"] else range(len(names))
+    slot_ids = list(range(len(names)))
+    if s["shuffle_layout"]:  # a permutation of the slots where no fixture is in another's way
+        key = json.dumps({"fixtures": cfg["fixtures"], "slots": cfg["slots"], "sampler": s})  # keeps the order
+        clash = _clash_table(key)
+        f = np.arange(len(names))
+        upper = f[:, None] < f[None, :]
+        for _ in range(int(s["layout_tries"])):
+            slot_ids = [int(i) for i in rng.permutation(len(cfg["slots"]))[: len(names)]]
+            if not (
+                clash[f[:, None], np.array(slot_ids)[:, None], f[None, :], np.array(slot_ids)[None, :]] & upper
+            ).any():
+                break
+        else:
+            raise SceneError(
+                f"seed {seed}: no layout of {len(names)} fixtures over {len(cfg['slots'])} slots without a clash "
+                f"in {s['layout_tries']} draws; add slots or raise sampler.layout_tries in conf/scene"
+            )
     colours = list(cfg["colours"])
     attrs = default_ontology().attributes.get("object_colours", {})
     fixtures = {}

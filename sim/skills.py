@@ -436,9 +436,12 @@ class Place(Skill):
         cap = world.cfg["capacity"].get(instance_symbol(target))
         if cap is not None and len(st.contents(world, target)) >= cap:
             raise Failure("ReceptacleIsFull", f"the {target} already holds {cap} object(s)")
-        spot = world.free_spot(target, held, accept=lambda p: self.motion.can_release(world, held, p))
+        # in physics the spot nearest the base: the hand takes it there again without a stretch (a can
+        # set down in a counter's far corner slipped on the re-pickup three times in a row)
+        near = np.array(world.base_pose()[:2]) if world.fidelity == "physics" else None
+        spot = world.free_spot(target, held, accept=lambda p: self.motion.can_release(world, held, p), near=near)
         if spot is None:  # no free spot at all, or none the arm reaches (release then says so)
-            spot = world.free_spot(target, held)
+            spot = world.free_spot(target, held, near=near)
         if spot is None:
             raise Failure("ReceptacleIsFull", f"no free spot for {held} in/on the {target}")
         self.motion.release(world, held, spot)

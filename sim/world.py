@@ -487,8 +487,12 @@ class World:
         xy: list[float] | None = None,
         rng: np.random.Generator | None = None,
         accept: Callable[[np.ndarray], bool] | None = None,
+        near: np.ndarray | None = None,
     ):
-        """A collision-free resting position for ``obj`` on/in ``receptacle`` (one ``accept`` likes), or None."""
+        """A collision-free resting position for ``obj`` on/in ``receptacle`` (one ``accept`` likes), or None.
+
+        ``near`` (a world xy): of the sampled spots, the one nearest to it first (a robot sets a thing
+        down in front of itself, where it can take it again, not in the receptacle's far corner)."""
         e = st.object_extent(self, obj)
         sym = instance_symbol(receptacle)
         if sym in ("bowl", "plate"):
@@ -516,6 +520,8 @@ class World:
         tries += [rng.uniform((-hx, -hy), (hx, hy)) for _ in range(self.cfg["sampler"]["placement_tries"])]
         if xy is not None:
             tries = tries[:1]
+        elif near is not None:
+            tries.sort(key=lambda t: float(np.linalg.norm(reg.to_world(np.array([t[0], t[1], 0.0]))[:2] - near)))
         for t in tries:
             if all(np.linalg.norm(t - q) >= e.radius + r + margin for q, r in others):
                 spot = reg.to_world(np.array([t[0], t[1], -reg.half[2] - e.bottom + 0.003]))

@@ -232,6 +232,49 @@ def test_sampled_scenes_are_valid(world):
         assert placed == world.active, seed
 
 
+def _fixture_contacts(world) -> set[tuple[str, str]]:
+    """Pairs of fixtures whose geoms touch now (the robot and objects aside)."""
+    import mujoco
+
+    m, d = world.m, world.d
+
+    def root(b: int) -> int:
+        while m.body_parentid[b] != 0:
+            b = m.body_parentid[b]
+        return b
+
+    names = {root(world.env.fixture_body_ids[f]): f for f in world.env.fixtures}
+    mujoco.mj_forward(m, d)
+    pairs = set()
+    for c in d.contact[: d.ncon]:
+        a, b = root(m.geom_bodyid[c.geom1]), root(m.geom_bodyid[c.geom2])
+        if a in names and b in names and a != b:
+            pairs.add(tuple(sorted((names[a], names[b]))))
+    return pairs
+
+
+def test_fixture_footprints_are_the_built_sizes(world):
+    from sim.scene import fixture_footprint
+
+    for name, fx in world.env.fixtures.items():
+        back, front, half = fixture_footprint(world.cfg, name)
+        assert (2 * half, front - back) == pytest.approx(fx.size[:2]), name
+
+
+def test_sampled_layouts_keep_fixtures_and_open_doors_apart(world):
+    # a corner slot's fixture, turned to face the room, used to sit across its neighbours' ends
+    # (a cabinet door inside a sink could never open); every door and drawer is opened fully here
+    for seed in range(30):
+        world.reset(seed)
+        assert not _fixture_contacts(world), seed
+        for fx in world.env.fixtures.values():
+            for local in ("door_hinge", "tray_slide"):
+                if local in fx.joint_specs_local:
+                    world.d.joint(fx.name_of(local)).qpos[0] = fx.joint_specs_local[local].open
+        assert not _fixture_contacts(world), f"seed {seed} with every door open"
+    world.reset(world.spec_path)
+
+
 @pytest.mark.parametrize(
     "bad, message",
     [

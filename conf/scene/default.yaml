@@ -249,6 +249,12 @@ sampler:
   p_recolour: 0.5            # chance a procedural object gets a sampled colour
   p_door_open: 0.1           # chance an openable starts open
   shuffle_layout: true       # permute fixtures over slots
+  # a permutation is redrawn while two fixtures overlap, or one's door (its width out in front) or
+  # drawer (its travel) would sweep into another, nearer than fixture_clearance: in a corner slot a
+  # fixture turned to face the room sits across its neighbours' ends (57% of earlier draws clashed)
+  fixture_clearance: 0.02    # m
+  handle_out: 0.06           # m an open door's handle stands out to the side of the fixture
+  layout_tries: 2000         # about 2% of permutations are clash-free
   surfaces: [table, counter, shelf, sink, color_changer]
   containers: [cabinet, drawer, fridge, microwave, time_machine]
   coverable: [apple, lemon, tape]
