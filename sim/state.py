@@ -163,6 +163,26 @@ def door_blockers(world: World, fixture: str, closing: bool = False) -> list[str
     return out
 
 
+def fixture_contacts(world: World) -> set[tuple[str, str]]:
+    """Pairs of fixtures whose geoms touch in the state now (robot and objects aside): a layout
+    where one stands inside another, or an open door inside a neighbour."""
+    m, d = world.m, world.d
+
+    def root(b: int) -> int:
+        while m.body_parentid[b] != 0:
+            b = m.body_parentid[b]
+        return b
+
+    names = {root(world.env.fixture_body_ids[f]): f for f in world.env.fixtures}
+    mujoco.mj_forward(m, d)
+    pairs = set()
+    for c in d.contact[: d.ncon]:
+        a, b = root(m.geom_bodyid[c.geom1]), root(m.geom_bodyid[c.geom2])
+        if a in names and b in names and a != b:
+            pairs.add(tuple(sorted((names[a], names[b]))))
+    return pairs
+
+
 def drawer_blockers(world: World, fixture: str) -> list[str]:
     """Movable objects in a closed drawer's pull path (in front of its face, as far as it travels)."""
     fx = world.env.fixtures[fixture]

@@ -13,6 +13,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+from sim import state as st  # noqa: E402
 from sim.ontology import default_ontology  # noqa: E402
 from sim.scene import SceneError, SceneSpec, sample_scene  # noqa: E402
 from sim.skills import STATUSES  # noqa: E402
@@ -232,27 +233,6 @@ def test_sampled_scenes_are_valid(world):
         assert placed == world.active, seed
 
 
-def _fixture_contacts(world) -> set[tuple[str, str]]:
-    """Pairs of fixtures whose geoms touch now (the robot and objects aside)."""
-    import mujoco
-
-    m, d = world.m, world.d
-
-    def root(b: int) -> int:
-        while m.body_parentid[b] != 0:
-            b = m.body_parentid[b]
-        return b
-
-    names = {root(world.env.fixture_body_ids[f]): f for f in world.env.fixtures}
-    mujoco.mj_forward(m, d)
-    pairs = set()
-    for c in d.contact[: d.ncon]:
-        a, b = root(m.geom_bodyid[c.geom1]), root(m.geom_bodyid[c.geom2])
-        if a in names and b in names and a != b:
-            pairs.add(tuple(sorted((names[a], names[b]))))
-    return pairs
-
-
 def test_fixture_footprints_are_the_built_sizes(world):
     from sim.scene import fixture_footprint
 
@@ -266,12 +246,12 @@ def test_sampled_layouts_keep_fixtures_and_open_doors_apart(world):
     # (a cabinet door inside a sink could never open); every door and drawer is opened fully here
     for seed in range(30):
         world.reset(seed)
-        assert not _fixture_contacts(world), seed
+        assert not st.fixture_contacts(world), seed
         for fx in world.env.fixtures.values():
             for local in ("door_hinge", "tray_slide"):
                 if local in fx.joint_specs_local:
                     world.d.joint(fx.name_of(local)).qpos[0] = fx.joint_specs_local[local].open
-        assert not _fixture_contacts(world), f"seed {seed} with every door open"
+        assert not st.fixture_contacts(world), f"seed {seed} with every door open"
     world.reset(world.spec_path)
 
 
