@@ -737,16 +737,17 @@ class PhysicsMotion(Motion):
             b = int(m.body_parentid[b])
         return False
 
-    def _touches(self, world: World, bodies: set[int], exclude_hand: bool = True) -> bool:
-        """Whether anything but the hand touches ``bodies``."""
+    def _touches(self, world: World, bodies: set[int]) -> bool:
+        """Whether anything but the robot itself touches ``bodies``: a held object against the
+        forearm (a cup held from the side, set down near the base) is not the surface under it."""
         m, d = world.m, world.d
-        hand = self._ctx(world)["hand_bodies"]
+        robot = self._ctx(world)["robot_bodies"]
         for i in range(d.ncon):
             c = d.contact[i]
             b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
             for a, b in ((b1, b2), (b2, b1)):
                 if self._root_in(m, a, bodies) and not self._root_in(m, b, bodies):
-                    if exclude_hand and b in hand:
+                    if b in robot:
                         continue
                     return True
         return False
@@ -1465,6 +1466,17 @@ class PhysicsMotion(Motion):
         mujoco.mj_kinematics(m, d)
         return r.ok(world.arm.tolerance)
 
+    def spot_preference(self, world: World) -> np.ndarray | None:
+        """A thing held from above goes down nearest ``place.prefer_ahead`` straight in front of the
+        base: a can set down in a counter's far corner (0.79 m out) slipped on the re-pickup three
+        times in a row. One held from the side keeps the centre-then-random spots: there, 0.68 m
+        ahead, the OSC did not get the level hand down (it stopped 12 cm high)."""
+        if self._level_hold(world):
+            return None
+        x, y, yaw = world.base_pose()
+        ahead = float(self.pc(world)["place"]["prefer_ahead"])
+        return np.array([x + ahead * math.cos(yaw), y + ahead * math.sin(yaw)])
+
     def release(self, world: World, obj: str, pos: np.ndarray) -> None:
         pc = self.pc(world)["place"]
         drop = self._drop(world, obj, pos)
@@ -1477,12 +1489,13 @@ class PhysicsMotion(Motion):
         self._set_down(world, obj, pos, self._entry(world, pos))
         rest = st.object_pos(world, obj)
         off_xy = float(np.linalg.norm((rest - pos)[:2]))
-        if (
-            st.location_of(world, obj) is None
-            or off_xy > pc["rest_tolerance"]
-            or abs(rest[2] - pos[2]) > pc["rest_tolerance"]
-        ):
-            raise Failure("TargetInaccessible", f"the {obj} came to rest {off_xy:.2f} m off the spot")
+        where = st.location_of(world, obj)
+        if where is None or off_xy > pc["rest_tolerance"] or abs(rest[2] - pos[2]) > pc["rest_tolerance"]:
+            at = f"{where[0]} the {where[1]}" if where else "on nothing it can rest on"
+            raise Failure(
+                "TargetInaccessible",
+                f"the {obj} came to rest {off_xy:.2f} m beside and {rest[2] - pos[2]:+.2f} m above the spot ({at})",
+            )
 
     def _set_down(
         self,
@@ -1521,12 +1534,26 @@ class PhysicsMotion(Motion):
         self.move_grip(
             world, goal, R, torso=torso, speed=pc["speed"], stop=lambda: self._touches(world, {body}), tol=0.005
         )
+        high = float(self._grip_pose(world)[0][2] - goal[2])
+        if high > pc["lift"] + pc["let_go_above"] and not self._touches(world, {body}):
+            # the arm stopped short above the spot: letting go there dropped a cup 20 cm and it fell over
+            self.go_carry(world, home)
+            raise Failure(
+                "TargetOutOfRange", f"the arm could not lower the {obj} onto the spot ({high:.2f} m above it)"
+            )
+        level = self._level_hold(world)
         self._open_hand(world)
         g, _ = self._grip_pose(world)
         if entry is not None:
             self.move_grip(world, g + np.array([0.0, 0.0, 0.02]), R, torso=torso)
             self.move_grip(world, entry - off + np.array([0.0, 0.0, pc["lift"] + 0.02]), R, torso=torso)
         else:
+            if level:  # taken from the side: out along the approach first; straight up, the open
+                # fingers caught a cup's wider lip and tipped it over
+                axis = R[:, 2].copy()
+                axis[2] = 0.0
+                g = g - axis / max(float(np.linalg.norm(axis)), 1e-9) * pc["side_back"]
+                self.move_grip(world, g, R, torso=torso)
             self.move_grip(world, g + np.array([0.0, 0.0, pc["retract"]]), R, torso=torso)
         if out is not None:
             self.move_grip(world, self._grip_pose(world)[0] + out, R, torso=torso)

@@ -106,6 +106,11 @@ class Motion(ABC):
     @abstractmethod
     def release(self, world: World, obj: str, pos: np.ndarray) -> None: ...
 
+    def spot_preference(self, world: World) -> np.ndarray | None:
+        """A world xy that ``place`` takes the free spot nearest to (None: the receptacle's centre
+        first, then seeded random spots, as in ``fast``, where the arm reaches every spot alike)."""
+        return None
+
     @abstractmethod
     def actuate(self, world: World, joint: str, value: float, site: str) -> None:
         """Drive ``joint`` to ``value`` with the gripper on ``site`` (a handle, the lever's tip)."""
@@ -436,9 +441,7 @@ class Place(Skill):
         cap = world.cfg["capacity"].get(instance_symbol(target))
         if cap is not None and len(st.contents(world, target)) >= cap:
             raise Failure("ReceptacleIsFull", f"the {target} already holds {cap} object(s)")
-        # in physics the spot nearest the base: the hand takes it there again without a stretch (a can
-        # set down in a counter's far corner slipped on the re-pickup three times in a row)
-        near = np.array(world.base_pose()[:2]) if world.fidelity == "physics" else None
+        near = self.motion.spot_preference(world)
         spot = world.free_spot(target, held, accept=lambda p: self.motion.can_release(world, held, p), near=near)
         if spot is None:  # no free spot at all, or none the arm reaches (release then says so)
             spot = world.free_spot(target, held, near=near)

@@ -352,12 +352,17 @@ def st_pos(world, obj):
 
 
 def test_a_grasp_at_full_stretch_descends_and_lifts_along_joint_paths(world):
-    """Seed 3's apple sits in the counter's back corner, 0.88 m from where the base stands: the
-    OSC sagged 5-12 cm off there and the grasp slipped; joint-space paths to IK postures for the
-    descent and the probe lift hold it."""
+    """An apple towards the counter's back, about 0.9 m from where the base stands (as seed 3's was
+    before the layout check redrew the scenes): the OSC sagged 5-12 cm off there and the grasp
+    slipped; joint-space paths to IK postures for the descent and the probe lift hold it."""
     from sim import state as st
+    from sim.scene import SceneSpec
 
-    world.reset(3)
+    spec = SceneSpec.load(world.spec_path)
+    for o in spec.objects:
+        if o.id == "apple":  # out from under the cup, onto the counter's back half
+            o.under, o.on, o.xy = None, "counter", [-0.4, 0.3]
+    world.reset(spec)
     assert st.location_of(world, "apple") == ("on", "counter")
     do(world, ("goto", "apple"))
     x, y, _ = world.base_pose()

@@ -115,8 +115,12 @@ physics:
     speed: 0.15           # m/s lowering
     entry_out: 0.12       # m in front of a container's opening for the way in
     retract: 0.1          # m up after letting go
+    side_back: 0.08       # m back along the approach before that, for a thing held from the side
+    let_go_above: 0.04    # m: a hand stopped higher than this over lift, touching nothing, does not let go
     rest_steps: 10        # control steps before judging where it rests
     rest_tolerance: 0.06  # m between the resting pose and the chosen spot
+    prefer_ahead: 0.7     # m: of the free spots, the one nearest this far in front of the base (not a
+                          # far corner the hand then cannot take it from again, nor cramped at the edge)
     drop_into: [trash_can]  # open bins: let go above the rim (the spot on the floor inside is out of
                           # the arm's reach); a success is the object coming to rest inside
     regrasp_in: [microwave, time_machine]  # a spot inside these: an object held from above is set down on
