@@ -261,9 +261,10 @@ def score(
 def _layout(seed: int, world: Any) -> dict[str, FixtureSpec]:
     """The sampler's shuffled layout, all closed, with only the lamp in a corner.
 
-    A corner slot is 0.75 m from its neighbours, so a fixture there overlaps the next one (a
-    fridge handle inside the shelf, a cabinet door against the sink): the sampler's layouts are
-    not all physically valid, so the suites keep openables on the walls.
+    A corner slot is 0.75 m from its neighbours, so most fixtures there overlap the next one (a
+    fridge handle inside the shelf, a cabinet door against the sink). The sampler now redraws such
+    layouts (``sampler.fixture_clearance``); the suites still keep every openable on a wall, in the
+    sampler's order, so their scenes stay what they were measured as.
     """
     w = wr.unwrap(world)
     spec = sample_scene(seed, w.cfg, w.geometry, w.pool)
