@@ -264,7 +264,7 @@ def _layout(seed: int, world: Any) -> dict[str, FixtureSpec]:
     A corner slot is 0.75 m from its neighbours, so most fixtures there overlap the next one (a
     fridge handle inside the shelf, a cabinet door against the sink). The sampler now redraws such
     layouts (``sampler.fixture_clearance``); the suites still keep every openable on a wall, in the
-    sampler's order, so their scenes stay what they were measured as.
+    sampler's order (which the check changed, and with it the suites' scenes: see BENCHMARKS.md).
     """
     w = wr.unwrap(world)
     spec = sample_scene(seed, w.cfg, w.geometry, w.pool)
