@@ -59,10 +59,7 @@ def main() -> None:
         w.reset(spec)
         slots = {k: f.slot for k, f in w.spec.fixtures.items()}
         now = st.fixture_contacts(w)
-        for fx in w.env.fixtures.values():
-            for local in ("door_hinge", "tray_slide"):
-                if local in fx.joint_specs_local:
-                    w.d.joint(fx.name_of(local)).qpos[0] = fx.joint_specs_local[local].open
+        st.open_every_part(w)
         wide = st.fixture_contacts(w)
         closed += bool(now)
         opened += bool(wide)

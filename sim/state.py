@@ -183,6 +183,14 @@ def fixture_contacts(world: World) -> set[tuple[str, str]]:
     return pairs
 
 
+def open_every_part(world: World) -> None:
+    """Set every door hinge and drawer slide to its open value (kinematic: no settle, no check)."""
+    for fx in world.env.fixtures.values():
+        for local in ("door_hinge", "tray_slide"):
+            if local in fx.joint_specs_local:
+                world.d.joint(fx.name_of(local)).qpos[0] = fx.joint_specs_local[local].open
+
+
 def drawer_blockers(world: World, fixture: str) -> list[str]:
     """Movable objects in a closed drawer's pull path (in front of its face, as far as it travels)."""
     fx = world.env.fixtures[fixture]

@@ -247,10 +247,7 @@ def test_sampled_layouts_keep_fixtures_and_open_doors_apart(world):
     for seed in range(30):
         world.reset(seed)
         assert not st.fixture_contacts(world), seed
-        for fx in world.env.fixtures.values():
-            for local in ("door_hinge", "tray_slide"):
-                if local in fx.joint_specs_local:
-                    world.d.joint(fx.name_of(local)).qpos[0] = fx.joint_specs_local[local].open
+        st.open_every_part(world)
         assert not st.fixture_contacts(world), f"seed {seed} with every door open"
     world.reset(world.spec_path)
 
