@@ -31,7 +31,7 @@ demo: setup
 	$(VENV)/bin/beast demo --out artifacts/demo
 
 test: setup
-	PYTHONHASHSEED=0 $(PY) -m pytest -q -n 2 --dist loadfile tests
+	$(PY) -m pytest -q -n 2 --dist loadfile tests
 
 lint: setup
 	$(VENV)/bin/ruff check sim augment train eval runtime tests benchmarks

@@ -549,7 +549,7 @@ class Expert:
                     return
                 self.do("close", place)
             else:
-                hidden_under = [o for o in w.active if st.cup_covers(w, place, o)]
+                hidden_under = [o for o in w.active if st.covering_cup(w, o) == place]  # directly under it
                 support = _support_fixture(w, place)
                 self.do("goto", place)
                 self.do("pickup", place)
@@ -559,7 +559,7 @@ class Expert:
                     if inner == obj:
                         self.do("pickup", obj)
                         return
-                    hidden_under = [o for o in w.active if st.cup_covers(w, inner, o)]
+                    hidden_under = [o for o in w.active if st.covering_cup(w, o) == inner]
                     self.do("pickup", inner)
                     self.do("place", support)
                 if w.held == obj:

@@ -238,10 +238,9 @@ def cup_covers(world: World, cup: str, obj: str) -> bool:
 
 
 def covering_cup(world: World, obj: str) -> str | None:
-    for other in world.active:
-        if cup_covers(world, other, obj):
-            return other
-    return None
+    """The cup directly over ``obj`` (of nested cups, the innermost: the narrowest, then by name)."""
+    cups = [c for c in world.active if cup_covers(world, c, obj)]
+    return min(cups, key=lambda c: (object_extent(world, c).radius, c)) if cups else None
 
 
 def location_of(world: World, obj: str) -> tuple[str, str] | None:

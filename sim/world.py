@@ -109,6 +109,19 @@ def resolve_by_iou(mask: np.ndarray, instance: np.ndarray, ids: list[str]) -> st
     return best
 
 
+
+class SortedIds(set):
+    """A set of instance ids that iterates in sorted order.
+
+    The scene's movables are looked up by membership everywhere, but many callers also loop over
+    them and take the first match (the cup over an object, the plate under it) or build ordered
+    lists from them; a plain ``set[str]`` iterates in an order that changes with the process's
+    string-hash seed, which made the same seeded mission differ between runs."""
+
+    def __iter__(self):
+        return iter(sorted(set.__iter__(self)))
+
+
 class World:
     def __init__(
         self,
@@ -307,7 +320,7 @@ class World:
         for motion in {id(s.motion): s.motion for s in self.skills.values()}.values():
             motion.reset(self)
         # movables: park all, then place the scene's in support order
-        self.active: set[str] = set()
+        self.active: SortedIds = SortedIds()
         park = np.array(self.cfg["park"], dtype=float)
         for i, name in enumerate(self.env.movables):
             self._park(name, park + np.array([0.4 * i, 0.0, 0.0]))

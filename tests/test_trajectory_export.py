@@ -9,6 +9,8 @@ import hashlib
 import json
 import os
 import shutil
+import subprocess
+import sys
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
@@ -23,8 +25,10 @@ import pytest  # noqa: E402
 from conftest import ROOT, compose_config, run_cli  # noqa: E402
 
 import sim.export_config  # noqa: E402, F401  (registers the structured config)
-from sim.missions import MISSION_TYPES, run_expert, sample_mission  # noqa: E402
+import sim.state as st  # noqa: E402
+from sim.missions import MISSION_TYPES, Goal, Mission, run_expert, sample_mission  # noqa: E402
 from sim.ontology import default_ontology  # noqa: E402
+from sim.scene import SceneSpec, sample_scene  # noqa: E402
 from sim.stage import StageError  # noqa: E402
 
 REPO = "beast-exp/test"
@@ -84,6 +88,49 @@ def test_sampling_is_deterministic(world):
     a = sample_mission(world, "find_hidden", 5).to_dict()
     b = sample_mission(world, "find_hidden", 5).to_dict()
     assert a == b
+
+
+_SAMPLE_SCRIPT = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from sim.world import World
+from sim.missions import run_expert, sample_mission
+w = World(seed=0, camera_size=32)
+out = []
+for seed in (0, 1):
+    m = sample_mission(w, "find_hidden", seed)
+    out.append([m.to_dict(), run_expert(w, m).actions])
+print(json.dumps(out, sort_keys=True))
+"""
+
+
+def test_missions_do_not_depend_on_the_string_hash_seed():
+    """Scene 0 nests a lemon under a cup under a cup: which cup "covers" the lemon, and so the mission
+    and the expert's plan, once followed the process's set order (hash seeds 2 and 3 differed from 0)."""
+    runs = {}
+    for hash_seed in ("0", "2", "3"):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        p = subprocess.run([sys.executable, "-c", _SAMPLE_SCRIPT, str(ROOT)], env=env, capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr[-2000:]
+        runs[hash_seed] = p.stdout.strip().splitlines()[-1]
+    assert runs["2"] == runs["0"] and runs["3"] == runs["0"]
+
+
+def test_the_expert_lifts_nested_cups_outermost_first(world):
+    """An apple under a cup under a cup: the covering cup is the inner one, and the expert lifts the
+    outer, then the inner, then takes the apple (taking the apple first, as a sorted list of what
+    the outer cup covers would, fails: "apple is covered by cup")."""
+    d = sample_scene(0).to_dict()
+    by_id = {o["id"]: o for o in d["objects"]}
+    assert by_id["lemon"]["under"] == "cup" and by_id["cup"]["under"] == "cup_2", "scene 0 changed: pick another"
+    by_id["lemon"]["id"] = "apple"
+    spec = SceneSpec.from_dict(d)
+    world.reset(spec)
+    assert st.covering_cup(world, "apple") == "cup" and st.covering_cup(world, "cup") == "cup_2"
+    m = Mission("find_hidden", 0, spec, goals=[Goal(("on", "apple", "table"))], target="apple", destination="table")
+    ep = run_expert(world, m)
+    assert ep.success, ep.failure
+    assert [s.target for s in ep.steps[:6]] == ["cup_2", "cup_2", "shelf", "cup", "shelf", "apple"]
 
 
 # -- trajectory rows and splits ------------------------------------------------------------------

@@ -52,10 +52,8 @@ def part_owner(part: str, fixtures: list[str]) -> str | None:
 
 
 def innermost_cup(world: Any, obj: str) -> str | None:
-    """The cup directly over ``obj`` (``sim.state.covering_cup`` may answer an outer one of nested cups)."""
-    w = wr.unwrap(world)
-    cups = [c for c in w.active if st.cup_covers(w, c, obj)]
-    return min(cups, key=lambda c: st.object_extent(w, c).radius) if cups else None
+    """The cup directly over ``obj`` (``sim.state.covering_cup`` of the unwrapped world)."""
+    return st.covering_cup(wr.unwrap(world), obj)
 
 
 def ground_truth_acsg(world: Any, part_ids: list[str], closed: set[str] | None = None) -> ActionConditionedSceneGraph:
