@@ -109,7 +109,6 @@ def resolve_by_iou(mask: np.ndarray, instance: np.ndarray, ids: list[str]) -> st
     return best
 
 
-
 class SortedIds(set):
     """A set of instance ids that iterates in sorted order.
 
