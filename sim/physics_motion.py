@@ -1913,18 +1913,16 @@ class PhysicsMotion(Motion):
         b0 = world.base_pose()
         q_hold = world.d.qpos[world._arm_qadr].copy()
         torso = self._torso(world)
-        follow = carries
         for R, t in self._part_motion(world, joint, np.linspace(start, value, int(ac["waypoints"]) + 1))[1:]:
-            if follow:  # the base carries the arm along with the part; the arm keeps its posture
+            if carries:  # the base carries the arm along with the part; the arm keeps its posture
                 base = self._carry_base(R, t, b0)
-                hit = world.base_collides(*base)
-                if hit is None or hit == fixture:
-                    self._track_base(world, base, q_hold, torso, ac["max_steps"])
-                    continue
-                # the orbit meets a wall or a neighbour (a door in a room's corner): the base stays
-                # and the arm alone follows the handle on, as far as it reaches
-                follow = False
-            if not follow:
+                if world.base_collides(*base) == "wall":
+                    # stop here (tried in session 15: the arm alone following on from a base that
+                    # stays took the door further, round the base, and the way back out of the leaf
+                    # then swung it shut to under a third open: cabinet seed 0, 8 waypoints)
+                    break
+                self._track_base(world, base, q_hold, torso, ac["max_steps"])
+            else:
                 try:
                     self._joint_reach(world, R @ g0 + t, None, f"{site} on its arc", roll=False)
                 except Failure:
