@@ -1871,7 +1871,7 @@ class PhysicsMotion(Motion):
         if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
             # world.approach_pose is the pose in front of the closed part; carry it to the part now
             Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
-            orbit = self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture))
+            orbit = self._stance(world, self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture)))
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
                 self._go(world, wp)
             self._drive(world, orbit)
@@ -1913,13 +1913,20 @@ class PhysicsMotion(Motion):
         b0 = world.base_pose()
         q_hold = world.d.qpos[world._arm_qadr].copy()
         torso = self._torso(world)
-        for R, t in self._part_motion(world, joint, np.linspace(start, value, int(ac["waypoints"]) + 1))[1:]:
+        values = np.linspace(start, value, int(ac["waypoints"]) + 1)
+        opening = abs(value - spec.closed) > abs(start - spec.closed)
+        enough = float(ac["stop_past"]) * abs(spec.open - spec.closed)
+        for v, (R, t) in zip(values[1:], self._part_motion(world, joint, values)[1:], strict=True):
             if carries:  # the base carries the arm along with the part; the arm keeps its posture
                 base = self._carry_base(R, t, b0)
-                if world.base_collides(*base) == "wall":
-                    # stop here (tried in session 15: the arm alone following on from a base that
-                    # stays took the door further, round the base, and the way back out of the leaf
-                    # then swung it shut to under a third open: cabinet seed 0, 8 waypoints)
+                hit = world.base_collides(*base)
+                if hit == "wall" or (opening and hit not in (None, fixture) and abs(v - spec.closed) > enough):
+                    # stop here: at a wall; at a neighbour once the part is well open (carried on into
+                    # it, the base presses on its side and the door still opens, but close's drive back
+                    # to that pose stalls there: fridge seed 1 at 90 degrees, by the time machine).
+                    # (Tried in session 15: the arm alone following on from a base that stays took
+                    # the door further, round the base, and the way back out of the leaf then swung
+                    # it shut to under a third open: cabinet seed 0, 8 waypoints.)
                     break
                 self._track_base(world, base, q_hold, torso, ac["max_steps"])
             else:
@@ -1943,10 +1950,37 @@ class PhysicsMotion(Motion):
             self._go(world, free_near(world, home))
         self._check_joint(world, joint, start, value)
 
+    def _stance(self, world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
+        """``pose``, or the nearest pose behind or beside it (its own frame, up to ``stance_shift``) where
+        the base's real footprint is clear of walls, fixtures and open leaves.
+
+        An open door takes the base round with it, into a neighbour's side if the leaf swings that way
+        (the base presses on it and the door still opens); driving back to that pose to close it then
+        stalls against the neighbour ("the base stopped 0.47 m short": fridge seed 1, by the time
+        machine). The arm takes the handle from a few centimetres further off."""
+        yaw = pose[2]
+        collides = footprint_check(world, yaw)
+
+        def clear(x: float, y: float) -> bool:
+            return collides(x, y) is None and footprint_overlap(world, x, y, yaw) == 0
+
+        if clear(pose[0], pose[1]):
+            return pose
+        far, c, s = float(self.pc(world)["articulation"]["stance_shift"]), math.cos(yaw), math.sin(yaw)
+        grid = np.arange(-far, far + 1e-9, 0.03)
+        shifts = sorted(
+            ((b, q) for b in grid if b >= 0 for q in grid if math.hypot(b, q) <= far), key=lambda t: math.hypot(*t)
+        )
+        for back, side in shifts:
+            x, y = pose[0] - back * c - side * s, pose[1] - back * s + side * c
+            if clear(x, y):
+                return (float(x), float(y), yaw)
+        return pose
+
     def _door_route(self, world: World, fixture: str, home: tuple, here: tuple) -> list[tuple[float, float, float]]:
         """Waypoints from ``here`` (beside an open door's leaf, where the door took the robot) to in
-        front of ``home``: back off, round the leaf's free edge, then a straight run in along home's
-        heading (the leaf stays beside that run). A drawer only needs the run."""
+        front of ``home``: back off, along the leaf past its free edge, round it, then a straight run
+        in along home's heading (the leaf stays beside that run). A drawer only needs the run."""
         ac = self.pc(world)["articulation"]
         x, y, yaw = here
         route = []
@@ -1956,6 +1990,12 @@ class PhysicsMotion(Motion):
             along = (b - a) / max(float(np.linalg.norm(b - a)), 1e-9)
             back = (x - ac["back_off"] * math.cos(yaw), y - ac["back_off"] * math.sin(yaw), yaw)
             route.append(back)
+            # along the leaf, keeping the heading, until past its free edge: cutting across to round
+            # it, turning on the way, the carried arm swept the free edge and swung the door shut by
+            # a fifth of a radian (fridge seed 1)
+            past = float(np.dot(b - np.array(back[:2]), along)) + ac["pass_edge"]
+            if past > 0:
+                route.append((back[0] + along[0] * past, back[1] + along[1] * past, yaw))
             tip = b + along * ac["round_edge"]
             route.append((float(tip[0]), float(tip[1]), home[2]))
         run = ac["approach_run"]
@@ -1963,9 +2003,12 @@ class PhysicsMotion(Motion):
         return route
 
     def _go(self, world: World, pose: tuple) -> None:
-        """Drive to a designed waypoint (no planner), as far as physics lets the base."""
+        """Drive to a designed waypoint, as far as physics lets the base: round the open leaves where the
+        floor plan has a way (a straight run from beside the leaf to round its free edge clipped the
+        fridge's leaf and swung it from -0.77 to -0.58 rad: fridge seed 1), else straight."""
         try:
-            self._drive(world, pose, strict=False, plan=False)
+            free = plan_path(world, world.base_pose(), pose) is not None
+            self._drive(world, pose, strict=False, plan=free)
         except Failure:
             pass
 

@@ -140,6 +140,12 @@ physics:
     approach_run: 0.6     # m of straight run back into the start pose after a door or drawer
     round_edge: 0.8       # m beyond an open leaf's free edge where the base goes round it
     back_off: 0.3         # m the base backs away from the leaf after letting go
+    pass_edge: 0.5        # m past an open leaf's free edge the base goes along it, heading kept, before rounding it
+    stop_past: 0.6        # of a door's or drawer's travel: opening, the base carried along stops where it would
+                          # meet a neighbour once the part is this far open (a wall stops it anywhere)
+    stance_shift: 0.24    # m: to take an open part's handle again, where the pose its motion took the
+                          # base is not clear (a neighbour beside the leaf), the nearest clear pose up to
+                          # this far behind or beside it
   toggle:
     pre_distance: 0.08    # m before the button along the approach
     push: 0.05            # m past the button site the fingertip is sent (it stops when the joint travels)
