@@ -1,6 +1,11 @@
 """Physics-fidelity skills over seeded scenes: success, failure modes, wall time, control steps, ratio to fast.
 
-    python benchmarks/bench_physics.py [--scenes 10] [--first-seed 0]
+    python benchmarks/bench_physics.py [--scenes 10] [--first-seed 0] [--out RUN.jsonl]
+    python benchmarks/bench_physics.py --table RUN_A.jsonl RUN_B.jsonl ...
+
+``--out``: one JSON line per finished scene (its steps, physics and fast); a scene already in the
+file is skipped, so a stopped run resumes, and two runs on disjoint seeds (one per core) are merged
+with ``--table``, which prints the same table from the files without simulating anything.
 
 For each seeded scene it runs one episode in which every skill is attempted in a state where it
 is possible (the Skill's own preconditions hold): goto a fixture, rotate, move, goto/pickup an
@@ -18,6 +23,7 @@ mean wall time, mean control steps, fast wall time and the ratio, then the failu
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import sys
@@ -106,42 +112,62 @@ def scene_config(ap: argparse.ArgumentParser, args: argparse.Namespace) -> dict:
         ap.error(str(e))
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenes", type=int, default=10)
-    ap.add_argument("--first-seed", type=int, default=0)
-    add_overrides(ap)
-    args = ap.parse_args()
-    cfg = scene_config(ap, args)
-    t0 = time.perf_counter()
-    phys = World(args.first_seed, fidelity="physics", config=cfg)
-    fast = World(args.first_seed, fidelity="fast", config=cfg)
+def scene_record(seed: int, log: list, fast: list) -> dict:
+    """One scene's steps as plain data (what ``--out`` writes and ``--table`` reads)."""
+    return {
+        "seed": seed,
+        "steps": [
+            {
+                "action": a,
+                "target": t,
+                "status": r.status,
+                "message": r.message,
+                "seconds": r.seconds,
+                "control_steps": n,
+                "fast_status": rf.status,
+                "fast_seconds": rf.seconds,
+            }
+            for (a, t, r, n), rf in zip(log, fast, strict=True)
+        ],
+    }
+
+
+def read_records(paths: list[str]) -> list[dict]:
+    """Scene records from ``--out`` files, one per seed (a seed in two files is an error)."""
+    out: dict[int, dict] = {}
+    for path in paths:
+        for n, line in enumerate(Path(path).read_text().splitlines(), 1):
+            if not line.strip():
+                continue
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError as e:
+                raise SystemExit(f"{path}:{n}: not a scene record ({e}); was the file written by --out?") from e
+            if rec["seed"] in out:
+                raise SystemExit(f"{path}:{n}: seed {rec['seed']} is in two of the files; pass runs on disjoint seeds")
+            out[rec["seed"]] = rec
+    return [out[k] for k in sorted(out)]
+
+
+def print_table(records: list[dict], header: str) -> None:
     tried, ok, secs, steps, fast_secs = Counter(), Counter(), defaultdict(list), defaultdict(list), defaultdict(list)
     possible, ok_possible, same = Counter(), Counter(), Counter()
     modes: dict[str, Counter] = defaultdict(Counter)
-    for seed in range(args.first_seed, args.first_seed + args.scenes):
-        phys.reset(seed)
-        log: list = []
-        episode(phys, np.random.default_rng(seed), log)
-        for action, _target, r, n in log:
+    for rec in records:
+        for x in rec["steps"]:
+            action, success = x["action"], x["status"] == "ActionSuccessful"
             tried[action] += 1
-            ok[action] += r.success
-            secs[action].append(r.seconds)
-            steps[action].append(n)
-            if not r.success:
-                modes[action][f"{r.status}: {r.message.split('(')[0].strip()}"] += 1
-        for (action, _t, r, _n), rf in zip(log, replay_fast(fast, seed, [(a, t) for a, t, _, _ in log]), strict=True):
-            fast_secs[action].append(rf.seconds)
-            same[action] += r.status == rf.status
-            if rf.success:
+            ok[action] += success
+            secs[action].append(x["seconds"])
+            steps[action].append(x["control_steps"])
+            fast_secs[action].append(x["fast_seconds"])
+            same[action] += x["status"] == x["fast_status"]
+            if not success:
+                modes[action][f"{x['status']}: {x['message'].split('(')[0].strip()}"] += 1
+            if x["fast_status"] == "ActionSuccessful":
                 possible[action] += 1
-                ok_possible[action] += r.success
-        print(f"seed {seed}: {sum(x[2].success for x in log)}/{len(log)} ok", file=sys.stderr, flush=True)
-    total = time.perf_counter() - t0
-    print(
-        f"Physics fidelity, {args.scenes} seeded scenes (seeds {args.first_seed}..{args.first_seed + args.scenes - 1}), "
-        f"{platform.processor() or platform.machine()}, {total:.0f} s in all\n"
-    )
+                ok_possible[action] += success
+    print(header + "\n")
     print(
         "| skill | attempts | success | fast succeeded | physics success where fast did | same status as fast "
         "| wall s (mean) | control steps (mean) | fast wall s | physics / fast |"
@@ -160,6 +186,63 @@ def main() -> None:
     for action, c in modes.items():
         for mode, n in c.most_common():
             print(f"- {action}: {n} x {mode}")
+
+
+def seed_range(records: list[dict]) -> str:
+    seeds = [r["seed"] for r in records]
+    if not seeds:
+        return "no scenes"
+    contiguous = seeds == list(range(seeds[0], seeds[-1] + 1))
+    return f"seeds {seeds[0]}..{seeds[-1]}" if contiguous else f"seeds {', '.join(map(str, seeds))}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenes", type=int, default=10)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--out", help="append one JSON line per scene here; scenes already in it are skipped")
+    ap.add_argument("--table", nargs="+", metavar="RUN.jsonl", help="print the table from --out files and exit")
+    add_overrides(ap)
+    args = ap.parse_args()
+    if args.table:
+        missing = [p for p in args.table if not Path(p).is_file()]
+        if missing:
+            ap.error(f"no such run file: {', '.join(missing)}")
+        records = read_records(args.table)
+        print_table(
+            records,
+            f"Physics fidelity, {len(records)} seeded scenes ({seed_range(records)}), from {', '.join(args.table)}",
+        )
+        return
+    cfg = scene_config(ap, args)
+    done = {r["seed"]: r for r in read_records([args.out])} if args.out and Path(args.out).is_file() else {}
+    seeds = [s for s in range(args.first_seed, args.first_seed + args.scenes) if s not in done]
+    t0 = time.perf_counter()
+    phys = World(args.first_seed, fidelity="physics", config=cfg)
+    fast = World(args.first_seed, fidelity="fast", config=cfg)
+    records = [done[s] for s in range(args.first_seed, args.first_seed + args.scenes) if s in done]
+    for seed in seeds:
+        phys.reset(seed)
+        log: list = []
+        episode(phys, np.random.default_rng(seed), log)
+        rec = scene_record(seed, log, replay_fast(fast, seed, [(a, t) for a, t, _, _ in log]))
+        records.append(rec)
+        if args.out:  # a whole line per scene: a run stopped mid-scene loses only that scene
+            with open(args.out, "a") as f:
+                f.write(json.dumps(rec) + "\n")
+        print(
+            f"seed {seed}: {sum(x['status'] == 'ActionSuccessful' for x in rec['steps'])}/{len(log)} ok",
+            file=sys.stderr,
+            flush=True,
+        )
+    total = time.perf_counter() - t0
+    records.sort(key=lambda r: r["seed"])
+    print_table(
+        records,
+        f"Physics fidelity, {len(records)} seeded scenes ({seed_range(records)}), "
+        f"{platform.processor() or platform.machine()}, {total:.0f} s in all"
+        + (f" ({len(done)} scenes read from {args.out})" if done else ""),
+    )
 
 
 if __name__ == "__main__":

@@ -411,6 +411,61 @@ def test_a_handle_is_aimed_where_the_part_is_now(world, monkeypatch):
     world.reset(world.spec_path)
 
 
+def _orbit(world, motion, fixture, joint):
+    """Where the door's motion (now open) took the base from the approach pose: as actuate has it."""
+    spec = world.env.fixtures[fixture].joint_specs_local[joint.removeprefix(fixture + "_")]
+    Rc, tc = motion._part_motion(world, joint, np.array([spec.closed]))[0]
+    return motion._carry_base(*motion._compose_inv(Rc, tc), world.approach_pose(fixture))
+
+
+def test_the_way_out_of_an_open_door_runs_along_the_leaf_past_its_free_edge(world):
+    """Cutting from beside the leaf straight to round its free edge, turning on the way, the carried
+    arm swept the edge and swung the door shut by 0.2 rad (fridge seed 1). The route now backs off,
+    runs along the leaf with the heading kept to past the free edge, then rounds it; the legs up to
+    there keep the base's footprint off the leaf. Geometry only: the base is not driven."""
+    import mujoco
+
+    from sim.physics_motion import door_segments, footprint_check
+
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    ac = world.cfg["physics"]["articulation"]
+    world.set_joint("fridge_door_hinge", -1.2, pin=False)
+    mujoco.mj_kinematics(world.m, world.d)
+    here = _orbit(world, motion, "fridge", "fridge_door_hinge")
+    route = motion._door_route(world, "fridge", world.approach_pose("fridge"), here)
+    a, b = next((a, b) for name, a, b in door_segments(world) if name == "fridge")
+    along = (b - a) / np.linalg.norm(b - a)
+    back, past = route[0], route[1]
+    assert back[2] == pytest.approx(here[2]) and past[2] == pytest.approx(here[2])  # heading kept
+    assert np.dot(np.array(past[:2]) - b, along) == pytest.approx(ac["pass_edge"], abs=1e-6)
+    check = footprint_check(world, here[2])
+    for s in np.linspace(0.0, 1.0, 21):  # the leg along the leaf keeps the footprint off it
+        x, y = (1 - s) * np.array(back[:2]) + s * np.array(past[:2])
+        assert check(float(x), float(y)) != "fridge door", (s, x, y)
+    world.reset(world.spec_path)
+
+
+def test_closing_takes_the_handle_from_a_clear_stance_near_the_carried_pose(world):
+    """Where the pose the door's motion gives is inside a neighbour (fridge seed 1: by the time machine)
+    close drives to the nearest clear pose behind or beside it, within stance_shift; a clear pose is
+    kept as it is."""
+    from sim.physics_motion import footprint_check, footprint_overlap
+
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    shift = world.cfg["physics"]["articulation"]["stance_shift"]
+    clear = world.approach_pose("fridge")
+    assert motion._stance(world, clear) == clear
+    x, y, yaw = clear
+    inside = (x + 0.15 * math.cos(yaw), y + 0.15 * math.sin(yaw), yaw)  # pushed into the fridge's front
+    assert footprint_overlap(world, *inside) > 0 or footprint_check(world, yaw)(inside[0], inside[1]) is not None
+    got = motion._stance(world, inside)
+    assert got != inside and got[2] == yaw
+    assert math.hypot(got[0] - inside[0], got[1] - inside[1]) <= shift + 1e-9
+    assert footprint_overlap(world, *got) == 0 and footprint_check(world, yaw)(got[0], got[1]) is None
+
+
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
     """The physical hand holding the bread cannot take the microwave's handle; the agent sets the
     bread down, opens the door, and takes the bread again."""
