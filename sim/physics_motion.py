@@ -1916,19 +1916,25 @@ class PhysicsMotion(Motion):
         values = np.linspace(start, value, int(ac["waypoints"]) + 1)
         opening = abs(value - spec.closed) > abs(start - spec.closed)
         enough = float(ac["stop_past"]) * abs(spec.open - spec.closed)
+        clear_before = True
         for v, (R, t) in zip(values[1:], self._part_motion(world, joint, values)[1:], strict=True):
             if carries:  # the base carries the arm along with the part; the arm keeps its posture
                 base = self._carry_base(R, t, b0)
                 hit = world.base_collides(*base)
-                if hit == "wall" or (opening and hit not in (None, fixture) and abs(v - spec.closed) > enough):
-                    # stop here: at a wall; at a neighbour once the part is well open (carried on into
-                    # it, the base presses on its side and the door still opens, but close's drive back
-                    # to that pose stalls there: fridge seed 1 at 90 degrees, by the time machine).
+                clear = hit is None or hit == fixture
+                if hit == "wall" or (opening and not clear and clear_before and abs(v - spec.closed) > enough):
+                    # stop here: at a wall; where the base, clear so far, would meet a neighbour once
+                    # the part is well open (carried on into it, the base presses on its side and the
+                    # door still opens, but close's drive back to that pose stalls there: fridge seed
+                    # 1 at 90 degrees, by the time machine). A base already pressing on a neighbour
+                    # goes on: further round it comes clear again (cabinet seed 2 stopped at -0.77
+                    # against the time machine could not be taken again; carried on it closed).
                     # (Tried in session 15: the arm alone following on from a base that stays took
                     # the door further, round the base, and the way back out of the leaf then swung
                     # it shut to under a third open: cabinet seed 0, 8 waypoints.)
                     break
                 self._track_base(world, base, q_hold, torso, ac["max_steps"])
+                clear_before = clear
             else:
                 try:
                     self._joint_reach(world, R @ g0 + t, None, f"{site} on its arc", roll=False)
