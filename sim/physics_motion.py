@@ -232,11 +232,13 @@ def _footprint_points(world: World) -> np.ndarray:
     )
 
 
-def footprint_overlap(world: World, x: float, y: float, yaw: float) -> int:
-    """How many outline points of the real footprint at (x, y, yaw) lie inside a fixture's box."""
+def footprint_overlap(world: World, x: float, y: float, yaw: float, skip: str | None = None) -> int:
+    """How many outline points of the real footprint at (x, y, yaw) lie inside a fixture's box (but ``skip``'s)."""
     pts = _footprint_points(world) @ _rz(yaw)[:2, :2].T + np.array([x, y])
     n = 0
     for name, fx in world.env.fixtures.items():
+        if name == skip:
+            continue
         bid = world.env.fixture_body_ids[name]
         p, R = world.d.xpos[bid][:2], world.d.xmat[bid].reshape(3, 3)[:2, :2]
         local = (pts - p) @ R
@@ -1871,7 +1873,9 @@ class PhysicsMotion(Motion):
         if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
             # world.approach_pose is the pose in front of the closed part; carry it to the part now
             Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
-            orbit = self._stance(world, self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture)))
+            orbit = self._stance(
+                world, self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture)), fixture
+            )
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
                 self._go(world, wp)
             self._drive(world, orbit)
@@ -1956,19 +1960,21 @@ class PhysicsMotion(Motion):
             self._go(world, free_near(world, home))
         self._check_joint(world, joint, start, value)
 
-    def _stance(self, world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
+    def _stance(self, world: World, pose: tuple[float, float, float], fixture: str) -> tuple[float, float, float]:
         """``pose``, or the nearest pose behind or beside it (its own frame, up to ``stance_shift``) where
-        the base's real footprint is clear of walls, fixtures and open leaves.
+        the base's real footprint is clear of walls, other fixtures and their open leaves (the pose
+        the part's own motion gives stands beside its leaf by design: counted, it moved cabinet seed
+        3's base 6 cm off a pose that took the handle, and the grasp then failed).
 
         An open door takes the base round with it, into a neighbour's side if the leaf swings that way
         (the base presses on it and the door still opens); driving back to that pose to close it then
         stalls against the neighbour ("the base stopped 0.47 m short": fridge seed 1, by the time
         machine). The arm takes the handle from a few centimetres further off."""
         yaw = pose[2]
-        collides = footprint_check(world, yaw)
+        collides = footprint_check(world, yaw, [d for d in door_segments(world) if d[0] != fixture])
 
         def clear(x: float, y: float) -> bool:
-            return collides(x, y) is None and footprint_overlap(world, x, y, yaw) == 0
+            return collides(x, y) in (None, fixture) and footprint_overlap(world, x, y, yaw, skip=fixture) == 0
 
         if clear(pose[0], pose[1]):
             return pose

@@ -448,19 +448,21 @@ def test_the_way_out_of_an_open_door_runs_along_the_leaf_past_its_free_edge(worl
 
 def test_closing_takes_the_handle_from_a_clear_stance_near_the_carried_pose(world):
     """Where the pose the door's motion gives is inside a neighbour (fridge seed 1: by the time machine)
-    close drives to the nearest clear pose behind or beside it, within stance_shift; a clear pose is
-    kept as it is."""
+    close drives to the nearest clear pose behind or beside it, within stance_shift; a clear pose, or
+    one only against the fixture being closed, is kept as it is. (Here the fridge's front stands in
+    for a neighbour's side: the stance is asked as if for another fixture, the table.)"""
     from sim.physics_motion import footprint_check, footprint_overlap
 
     world.reset(world.spec_path)
     motion = world.skills["goto"].motion
     shift = world.cfg["physics"]["articulation"]["stance_shift"]
     clear = world.approach_pose("fridge")
-    assert motion._stance(world, clear) == clear
+    assert motion._stance(world, clear, "fridge") == clear
     x, y, yaw = clear
     inside = (x + 0.15 * math.cos(yaw), y + 0.15 * math.sin(yaw), yaw)  # pushed into the fridge's front
     assert footprint_overlap(world, *inside) > 0 or footprint_check(world, yaw)(inside[0], inside[1]) is not None
-    got = motion._stance(world, inside)
+    assert motion._stance(world, inside, "fridge") == inside  # its own fixture: the part's motion put it there
+    got = motion._stance(world, inside, "table")  # a neighbour's: off it
     assert got != inside and got[2] == yaw
     assert math.hypot(got[0] - inside[0], got[1] - inside[1]) <= shift + 1e-9
     assert footprint_overlap(world, *got) == 0 and footprint_check(world, yaw)(got[0], got[1]) is None
