@@ -278,6 +278,13 @@ def free_near(world: World, pose: tuple[float, float, float]) -> tuple[float, fl
     return pose
 
 
+def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """The least distance from ``points`` (n x 2) to the segment a-b."""
+    ab = b - a
+    t = np.clip((points - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(points - (a + t[:, None] * ab), axis=1)))
+
+
 def door_segments(world: World) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Floor-plan segments (hinge to free edge) of the doors that stand open now."""
     m, d = world.m, world.d
@@ -859,14 +866,25 @@ class PhysicsMotion(Motion):
         nrm = float(np.linalg.norm(push))
         return None if nrm < 1e-6 else push / nrm
 
-    def _drive(self, world: World, pose: tuple[float, float, float], strict: bool = True, plan: bool = True) -> None:
+    def _drive(
+        self,
+        world: World,
+        pose: tuple[float, float, float],
+        strict: bool = True,
+        plan: bool = True,
+        path: list | None = None,
+    ) -> None:
+        """Drive the base to ``pose`` (over ``plan_path``'s way with ``plan``, else straight); ``path``:
+        that way already planned from the pose now (planned again if the base first backs off a contact)."""
         self._ctx(world)
         bc = self.pc(world)["base"]
         base = self._ctx(world)["base_bodies"]
         away = self._away_from_contact(world, base) if plan else None
         if away is not None:  # pressed against a fixture where the last drive stopped: off it first
             self._back_off(world, away)
-        path = plan_path(world, world.base_pose(), pose) if plan else [pose]
+            path = None
+        if path is None:
+            path = plan_path(world, world.base_pose(), pose) if plan else [pose]
         if path is None:  # boxed in by an open door: the fixtures' floor plan alone (the leaf may be pushed)
             path = plan_path(world, world.base_pose(), pose, doors=False)
         if path is None:
@@ -1104,19 +1122,20 @@ class PhysicsMotion(Motion):
         axis: np.ndarray | None = None,
         joint: bool = False,
         finish: bool = False,
+        roll: bool = True,
     ) -> bool:
         """Open, go to ``pre`` then ``point``, close; True when both pads touch ``bodies`` and the hand is stopped.
 
         With ``axis`` (a sideways approach: handles) both legs are joint-space paths to IK postures;
         top-down, they are too with ``joint``, else the OSC moves the grip with orientation ``R``.
         ``finish`` (a drawer's knob): the last leg may roll the base too, and the OSC makes up what the
-        base left short.
+        base left short. ``roll=False``: the sideways approach's first leg keeps the base where it stands.
         """
         gc = self.pc(world)["grasp"]
         self._grip = -1.0
         if axis is not None:
             u = R[:, 0]
-            self._joint_reach(world, pre, axis, f"before {label}", fingers=u)
+            self._joint_reach(world, pre, axis, f"before {label}", fingers=u, roll=roll)
             speed = self.pc(world)["arm"]["joint_approach_speed"]
             self._joint_reach(world, point, axis, label, roll=finish, speed=speed, fingers=u)
             g, Rg = self._grip_pose(world)
@@ -1849,6 +1868,15 @@ class PhysicsMotion(Motion):
         p = R @ np.array([pose[0], pose[1], 0.0]) + t
         return float(p[0]), float(p[1]), _wrap(pose[2] + math.atan2(R[1, 0], R[0, 0]))
 
+    def carried_approach(self, world: World, joint: str, fixture: str) -> tuple[float, float, float]:
+        """Where the part's motion from closed to now takes the base from ``world.approach_pose`` (the
+        pose in front of the closed part): the pose to take an open door's or drawer's handle from."""
+        spec = world.env.fixtures[fixture].joint_specs_local[
+            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
+        ]
+        Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
+        return self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture))
+
     def actuate(self, world: World, joint: str, value: float, site: str) -> None:
         """Grasp the handle at ``site`` and follow it while ``joint`` goes to ``value``.
 
@@ -1871,11 +1899,7 @@ class PhysicsMotion(Motion):
         slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
         carries = slide or abs(float(d.xaxis[jid][2])) > 0.9
         if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
-            # world.approach_pose is the pose in front of the closed part; carry it to the part now
-            Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
-            orbit = self._stance(
-                world, self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture)), fixture
-            )
+            orbit = self._stance(world, self.carried_approach(world, joint, fixture), fixture)
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
                 self._go(world, wp)
             self._drive(world, orbit)
@@ -1899,11 +1923,17 @@ class PhysicsMotion(Motion):
                 stop=lambda: self._hand_touches(world, {body}),
             )
         else:
+            if not carries and not self._reach_stance(world, fixture, joint, site, value):  # the lever
+                raise Failure(
+                    "TargetInaccessible", f"no clear pose in front of the {fixture} reaches {site} past its open door"
+                )
             for _ in range(max(1, int(ac.get("attempts", 1)))):
                 point, pre, R0, normal = self.handle_target(world, joint, site)
-                self._plan(world, point, -normal, site)
-                self._plan(world, pre, -normal, f"before {site}")
-                if self._take(world, {body}, point, R0, site, pre, axis=-normal, finish=slide):
+                # the lever from the stance, the base standing (where the drive there left it short: rolling)
+                roll = carries or not self._reaches(world, [(pre, -normal), (point, -normal)])
+                self._plan(world, point, -normal, site, roll=roll)
+                self._plan(world, pre, -normal, f"before {site}", roll=roll)
+                if self._take(world, {body}, point, R0, site, pre, axis=-normal, finish=slide, roll=roll):
                     break
                 self._grip = -1.0  # open and back off to the pre-grasp pose, then the same approach again
                 g, _ = self._grip_pose(world)
@@ -1989,6 +2019,70 @@ class PhysicsMotion(Motion):
                 return (float(x), float(y), yaw)
         return pose
 
+    def _reaches(self, world: World, targets: list[tuple[np.ndarray, np.ndarray]], pose: tuple | None = None) -> bool:
+        """Whether the arm's IK reaches every (point, axis) of ``targets`` in turn with the base standing
+        at ``pose`` (default: where it is), without rolling it. Kinematic; the state is put back."""
+        m, d = world.m, world.d
+        q0 = d.qpos.copy()
+        try:
+            if pose is not None:
+                world.set_base_pose(*pose)
+            return all(world.arm.solve(p, a, roll=(0.0, 0.0)).ok(world.arm.tolerance) for p, a in targets)
+        finally:
+            d.qpos[:] = q0
+            mujoco.mj_kinematics(m, d)
+
+    def _reach_stance(self, world: World, fixture: str, joint: str, site: str, value: float) -> bool:
+        """Drive to a pose the arm takes the handle at ``site`` from and follows it to ``joint`` at
+        ``value``, the base standing: True when there is one (the pose now, or the nearest to
+        ``world.approach_pose`` within ``reach_stance`` m, turned to face the handle, whose footprint is
+        clear of walls, fixtures and open leaves and whose line to the handle crosses no leaf); False
+        when there is none.
+
+        The fuse box's door, carried open against a neighbour, stops near 1 rad; its leaf then stands
+        where the base stood, the return off it (``free_near``) leaves the base 0.39 m further back,
+        and the IK's roll forward to the lever ran the base into the leaf: 4 of 5 lever throws failed
+        ("the gripper could not take fuse_box_lever_site"), the hand 0.3 m short. A stance that only
+        took it, 0.93 m off, could not lift it along its arc (2 cm short at a third of the way)."""
+        point, pre, _, normal = self.handle_target(world, joint, site)
+        start = float(world.d.qpos[world.m.jnt_qposadr[world.m.joint(joint).id]])
+        arc = self._site_path(world, joint, np.linspace(start, value, 4)[1:], site)
+        depth = float(self.pc(world)["articulation"]["depth"])
+        targets = [(pre, -normal), (point, -normal)] + [(p - normal * depth, None) for p, _ in arc]
+        doors = door_segments(world)
+        here = world.base_pose()
+
+        def sight(x: float, y: float) -> bool:  # the arm's way to the handle passes no leaf
+            line = np.linspace(np.array([x, y]), point[:2], 16)
+            return all(_segment_distance(line, a, b) > 0.03 for _, a, b in doors)
+
+        if sight(*here[:2]) and self._reaches(world, targets):
+            return True
+        home = world.approach_pose(fixture)
+        far = float(self.pc(world)["articulation"]["reach_stance"])
+        c, s_ = math.cos(home[2]), math.sin(home[2])
+        grid = np.arange(-far, far + 1e-9, 0.05)
+        usual = math.dist(home[:2], point[:2])  # the approach pose's distance to it: in comfortable reach
+
+        def spot(b: float, q: float) -> tuple[float, float]:
+            return home[0] - b * c - q * s_, home[1] - b * s_ + q * c
+
+        # as far off the handle as the approach pose is, and near that pose: a stance at the edge of the
+        # reach (0.93 m off the lever) took it but the hand could not follow its arc, or the base
+        # stopping 2 cm short of the stance left the handle 3 cm out of reach
+        shifts = sorted(
+            (spot(b, q) for b in grid for q in grid if math.hypot(b, q) <= far),
+            key=lambda xy: abs(math.dist(xy, point[:2]) - usual) + 0.5 * math.dist(xy, home[:2]),
+        )
+        for x, y in shifts:
+            yaw = math.atan2(point[1] - y, point[0] - x)
+            if footprint_check(world, yaw, doors)(x, y) is not None or footprint_overlap(world, x, y, yaw) > 0:
+                continue
+            if sight(x, y) and self._reaches(world, targets, (x, y, yaw)):
+                self._go(world, (float(x), float(y), float(yaw)))
+                return True
+        return False
+
     def _door_route(self, world: World, fixture: str, home: tuple, here: tuple) -> list[tuple[float, float, float]]:
         """Waypoints from ``here`` (beside an open door's leaf, where the door took the robot) to in
         front of ``home``: back off, along the leaf past its free edge, round it, then a straight run
@@ -2019,8 +2113,8 @@ class PhysicsMotion(Motion):
         floor plan has a way (a straight run from beside the leaf to round its free edge clipped the
         fridge's leaf and swung it from -0.77 to -0.58 rad: fridge seed 1), else straight."""
         try:
-            free = plan_path(world, world.base_pose(), pose) is not None
-            self._drive(world, pose, strict=False, plan=free)
+            path = plan_path(world, world.base_pose(), pose)
+            self._drive(world, pose, strict=False, plan=path is not None, path=path)
         except Failure:
             pass
 

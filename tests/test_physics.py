@@ -411,13 +411,6 @@ def test_a_handle_is_aimed_where_the_part_is_now(world, monkeypatch):
     world.reset(world.spec_path)
 
 
-def _orbit(world, motion, fixture, joint):
-    """Where the door's motion (now open) took the base from the approach pose: as actuate has it."""
-    spec = world.env.fixtures[fixture].joint_specs_local[joint.removeprefix(fixture + "_")]
-    Rc, tc = motion._part_motion(world, joint, np.array([spec.closed]))[0]
-    return motion._carry_base(*motion._compose_inv(Rc, tc), world.approach_pose(fixture))
-
-
 def test_the_way_out_of_an_open_door_runs_along_the_leaf_past_its_free_edge(world):
     """Cutting from beside the leaf straight to round its free edge, turning on the way, the carried
     arm swept the edge and swung the door shut by 0.2 rad (fridge seed 1). The route now backs off,
@@ -432,7 +425,7 @@ def test_the_way_out_of_an_open_door_runs_along_the_leaf_past_its_free_edge(worl
     ac = world.cfg["physics"]["articulation"]
     world.set_joint("fridge_door_hinge", -1.2, pin=False)
     mujoco.mj_kinematics(world.m, world.d)
-    here = _orbit(world, motion, "fridge", "fridge_door_hinge")
+    here = motion.carried_approach(world, "fridge_door_hinge", "fridge")
     route = motion._door_route(world, "fridge", world.approach_pose("fridge"), here)
     a, b = next((a, b) for name, a, b in door_segments(world) if name == "fridge")
     along = (b - a) / np.linalg.norm(b - a)
@@ -466,6 +459,31 @@ def test_closing_takes_the_handle_from_a_clear_stance_near_the_carried_pose(worl
     assert got != inside and got[2] == yaw
     assert math.hypot(got[0] - inside[0], got[1] - inside[1]) <= shift + 1e-9
     assert footprint_overlap(world, *got) == 0 and footprint_check(world, yaw)(got[0], got[1]) is None
+
+
+def test_the_fuse_box_lever_is_thrown_from_a_stance_clear_of_the_door_leaf(world):
+    """The fuse box door, carried open against a neighbour, stops near 1 rad with its leaf where the
+    base stood: the base rolled into the leaf reaching for the lever and missed it by 0.2 m (4 of 5
+    lever throws in bench_physics). The lever is now taken from a pose clear of the leaf whose line to
+    it passes no leaf, the base standing, and the hand follows its arc up to power."""
+    import mujoco
+
+    from sim.physics_motion import door_segments, footprint_check, free_near
+
+    world.reset(world.spec_path)
+    fx = world.env.fixtures["fuse_box"]
+    world.set_joint(fx.name_of("door_hinge"), -1.0, pin=False)
+    world.set_joint(fx.name_of("lever_hinge"), fx.joint_specs_local["lever_hinge"].closed)
+    mujoco.mj_kinematics(world.m, world.d)
+    home = world.approach_pose("fuse_box")
+    assert footprint_check(world, home[2])(home[0], home[1]) == "fuse_box door"  # the leaf stands there
+    world.skills["goto"].motion._go(world, free_near(world, home))  # where open's way back off it ends
+    assert not st.is_powered(world)
+    do(world, ("toggle", "lever"))
+    assert st.is_powered(world)
+    x, y, yaw = world.base_pose()
+    assert footprint_check(world, yaw, door_segments(world))(x, y) is None
+    world.reset(world.spec_path)
 
 
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):

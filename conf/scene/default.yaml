@@ -143,6 +143,8 @@ physics:
     pass_edge: 0.5        # m past an open leaf's free edge the base goes along it, heading kept, before rounding it
     stop_past: 0.6        # of a door's or drawer's travel: opening, the base carried along stops where it would
                           # meet a neighbour once the part is this far open (a wall stops it anywhere)
+    reach_stance: 0.45    # m: the lever (the base stands while the arm throws it) is taken from the nearest
+                          # pose this far from the approach pose that is clear of leaves and reaches it
     stance_shift: 0.24    # m: to take an open part's handle again, where the pose its motion took the
                           # base is not clear (a neighbour beside the leaf), the nearest clear pose up to
                           # this far behind or beside it
