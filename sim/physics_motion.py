@@ -46,7 +46,10 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   from the joint's axis and origin in the model. A door or drawer carries the robot with it (the
   base follows the part's rigid motion: an orbit about the hinge, a shift along the slide, the arm
   holding its posture); afterwards the base goes round the open leaf back to where it started.
-  Closing starts by driving to where that motion puts the robot for the door's angle now. A
+  Closing starts by driving to where that motion puts the robot for the door's angle now. The
+  fuse box lever is followed by the arm alone, the base standing at a pose (``_reach_stance``) clear
+  of walls, fixtures and open leaves, whose line to the lever passes no leaf and from where the IK
+  reaches the take and the lever's arc; with none, ``TargetInaccessible``. A
   drawer is not taken to close it: the closed fingertips are put against its knob and the base
   pushes it shut (the free tray slid away from the open fingers). The reach to a drawer's knob ends
   with the OSC when the base stopped short of the IK's roll (``grasp.handle_tolerance``). The

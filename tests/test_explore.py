@@ -90,6 +90,40 @@ def test_object_in_a_drawer_is_found_and_the_drawer_closed(world):
     assert state_snapshot(ex.world) == before and st.is_open(world, "drawer") is False
 
 
+def test_the_verifier_sweeps_a_door_up_to_its_open_plane_and_no_further():
+    """A door's swept region is the quarter disc from the closed face to the open leaf's plane
+    (``door_open_angle``, as the world's rule has it). With 0.05 rad more, a mug 4 cm beyond the
+    open fridge door (0.6 to 0.65 m from the hinge, seed 9001) was taken for a blocker and moved."""
+    import numpy as np
+
+    from runtime.explore.decision import FixtureFrame, swept_region_mask
+
+    cfg = load_explore_config()
+    d = cfg["decision"]
+    # a fridge facing +x, front face 0.3 m from its centre, 0.7 m wide, handle on the -y side: hinge at +y
+    frame = FixtureFrame(
+        np.zeros(2),
+        np.array([1.0, 0.0]),
+        np.array([0.0, 1.0]),
+        0.3,
+        0.35,
+        0.6,
+        (0.0, 1.4),
+        np.array([0.33, -0.3, 0.9]),
+        True,
+    )
+
+    def point(r, angle, z=0.8):  # polar about the hinge, angle 0 along the closed leaf
+        return np.array([[0.3 + r * np.sin(angle), 0.35 - r * np.cos(angle), z]])
+
+    opened = float(d["door_open_angle"])
+    assert swept_region_mask(frame, point(0.6, 0.8), cfg)[0]
+    assert swept_region_mask(frame, point(0.6, opened - 0.02), cfg)[0]
+    assert not swept_region_mask(frame, point(0.6, opened + 0.027), cfg)[0]  # seed 9001's mug voxels
+    assert not swept_region_mask(frame, point(0.9, 0.8), cfg)[0]  # beyond the leaf's reach
+    assert not swept_region_mask(frame, point(0.6, 0.8, z=1.6), cfg)[0]  # above the fixture
+
+
 def test_obstruction_is_moved_first_then_restored(world):
     scene, _ = build_scene("obstruction", 7000, world)
     blocker = next(o.id for o in scene.objects if o.xy == [-0.6, -0.25])

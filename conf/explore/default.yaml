@@ -50,6 +50,7 @@ decision:
   backend: commonsense       # commonsense (no network) | llm (OpenAI-compatible endpoint, off unless url set)
   door_open_angle: 1.6       # radians a revolute door swings (commonsense prior)
   door_margin: 0.06          # added to the hinge-to-handle radius
+  door_past_open: 0.0        # m beyond the fully open leaf's plane that still counts as in its sweep
   drawer_travel: 0.36        # metres a drawer slides out (prior), incl. margin
   drawer_below_handle: 0.12  # the pull path spans this far below the handle ...
   drawer_above_handle: 0.12  # ... and above

@@ -122,14 +122,12 @@ def swept_region_mask(frame: FixtureFrame, points: np.ndarray, cfg: dict[str, An
         radius = abs(h_lat - hinge) + float(d["door_margin"])
         b = (lat - hinge) * side
         ang = np.arctan2(fwd, b)
+        r = np.hypot(fwd, b)
         in_z = (z >= frame.z[0]) & (z <= frame.z[1])
-        return (
-            (fwd >= -0.01)
-            & (np.hypot(fwd, b) <= radius)
-            & (ang >= -0.05)
-            & (ang <= float(d["door_open_angle"]) + 0.05)
-            & in_z
-        )
+        # past the fully open leaf: a distance beyond its plane, not an angle (0.05 rad took a mug 4 cm
+        # beyond the open fridge door, 0.65 m from the hinge, for a blocker: obstruction seed 9001)
+        past = float(d["door_past_open"]) / np.maximum(r, 1e-6)
+        return (fwd >= -0.01) & (r <= radius) & (ang >= -0.05) & (ang <= float(d["door_open_angle"]) + past) & in_z
     in_z = (z >= hz - float(d["drawer_below_handle"])) & (z <= hz + float(d["drawer_above_handle"]))
     return (fwd >= -0.01) & (fwd <= float(d["drawer_travel"])) & (np.abs(lat) <= frame.half_lateral + margin) & in_z
 
