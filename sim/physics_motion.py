@@ -281,11 +281,23 @@ def free_near(world: World, pose: tuple[float, float, float]) -> tuple[float, fl
     return pose
 
 
-def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    """The least distance from ``points`` (n x 2) to the segment a-b."""
-    ab = b - a
-    t = np.clip((points - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(points - (a + t[:, None] * ab), axis=1)))
+def _segment_distance(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """The least distance between the floor-plan segments p-q and a-b (0 where they cross)."""
+
+    def cross(u: np.ndarray, v: np.ndarray) -> float:
+        return float(u[0] * v[1] - u[1] * v[0])
+
+    d1, d2 = cross(q - p, a - p), cross(q - p, b - p)
+    d3, d4 = cross(b - a, p - a), cross(b - a, q - a)
+    if d1 * d2 < 0 and d3 * d4 < 0:
+        return 0.0
+
+    def to_segment(x: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
+        uv = v - u
+        t = min(max(float((x - u) @ uv) / max(float(uv @ uv), 1e-12), 0.0), 1.0)
+        return float(np.linalg.norm(x - (u + t * uv)))
+
+    return min(to_segment(p, a, b), to_segment(q, a, b), to_segment(a, p, q), to_segment(b, p, q))
 
 
 def door_segments(world: World) -> list[tuple[str, np.ndarray, np.ndarray]]:
@@ -2056,8 +2068,7 @@ class PhysicsMotion(Motion):
         here = world.base_pose()
 
         def sight(x: float, y: float) -> bool:  # the arm's way to the handle passes no leaf
-            line = np.linspace(np.array([x, y]), point[:2], 16)
-            return all(_segment_distance(line, a, b) > 0.03 for _, a, b in doors)
+            return all(_segment_distance(np.array([x, y]), point[:2], a, b) > 0.03 for _, a, b in doors)
 
         if sight(*here[:2]) and self._reaches(world, targets):
             return True
