@@ -47,9 +47,13 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   base follows the part's rigid motion: an orbit about the hinge, a shift along the slide, the arm
   holding its posture); afterwards the base goes round the open leaf back to where it started.
   Closing starts by driving to where that motion puts the robot for the door's angle now. The
-  fuse box lever is followed by the arm alone, the base standing at a pose (``_reach_stance``) clear
-  of walls, fixtures and open leaves, whose line to the lever passes no leaf and from where the IK
-  reaches the take and the lever's arc; with none, ``TargetInaccessible``. A
+  fuse box lever, and the fuse box door opening (``articulation.arm_only``: carried, the base met
+  the wall or a neighbour and the door stopped near 1 rad, its leaf across the lever), are followed
+  by the arm alone, the hand turning with a door's leaf, the base standing at a pose
+  (``_reach_stance``) clear of walls, fixtures and open leaves (a door's leaf wherever it swings),
+  whose line to the handle passes no other leaf and from where the IK reaches the take and the
+  whole arc; with none, ``TargetInaccessible``. The hand lets go and comes back round the leaf's
+  free edge. A
   drawer is not taken to close it: the closed fingertips are put against its knob and the base
   pushes it shut (the free tray slid away from the open fingers). The reach to a drawer's knob ends
   with the OSC when the base stopped short of the IK's roll (``grasp.handle_tolerance``). The
@@ -1912,7 +1916,12 @@ class PhysicsMotion(Motion):
         home = world.base_pose()
         start = float(d.qpos[adr])
         slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
-        carries = slide or abs(float(d.xaxis[jid][2])) > 0.9
+        swing = abs(float(d.xaxis[jid][2])) > 0.9  # a door (vertical hinge)
+        opening = abs(value - spec.closed) > abs(start - spec.closed)
+        # a small door (the fuse box's) is opened by the arm alone, the base standing clear of its sweep;
+        # it is closed carried (from a stance on the leaf's inner side, the hand round its free edge
+        # took the handle with one pad: the spec scene)
+        carries = (slide or swing) and not (opening and fixture in ac.get("arm_only", []))
         if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
             orbit = self._stance(world, self.carried_approach(world, joint, fixture), fixture)
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
@@ -1938,10 +1947,14 @@ class PhysicsMotion(Motion):
                 stop=lambda: self._hand_touches(world, {body}),
             )
         else:
-            if not carries and not self._reach_stance(world, fixture, joint, site, value):  # the lever
+            if not carries and not self._reach_stance(world, fixture, joint, site, value):  # lever, small door
                 raise Failure(
-                    "TargetInaccessible", f"no clear pose in front of the {fixture} reaches {site} past its open door"
+                    "TargetInaccessible", f"no clear pose in front of the {fixture} reaches {site} along its path"
                 )
+            if swing and not carries:  # an open leaf's handle: the hand goes round its free edge first
+                point, pre, R0, normal = self.handle_target(world, joint, site)
+                for wp in reversed(self._round_leaf(world, fixture, pre)):
+                    self.move_grip(world, wp, R0)
             for _ in range(max(1, int(ac.get("attempts", 1)))):
                 point, pre, R0, normal = self.handle_target(world, joint, site)
                 # the lever from the stance, the base standing (where the drive there left it short: rolling)
@@ -1963,7 +1976,6 @@ class PhysicsMotion(Motion):
         q_hold = world.d.qpos[world._arm_qadr].copy()
         torso = self._torso(world)
         values = np.linspace(start, value, int(ac["waypoints"]) + 1)
-        opening = abs(value - spec.closed) > abs(start - spec.closed)
         enough = float(ac["stop_past"]) * abs(spec.open - spec.closed)
         clear_before = True
         for v, (R, t) in zip(values[1:], self._part_motion(world, joint, values)[1:], strict=True):
@@ -1985,8 +1997,12 @@ class PhysicsMotion(Motion):
                 self._track_base(world, base, q_hold, torso, ac["max_steps"])
                 clear_before = clear
             else:
+                # a door's handle turns with its leaf: the hand turns with it (held as taken, the bar
+                # jammed against the palm and the hand lagged 10-15 cm behind the arc); a lever's tip
+                # only climbs a few centimetres
+                turn = (R @ Rg0[:, 2], R @ Rg0[:, 0]) if swing else (None, None)
                 try:
-                    self._joint_reach(world, R @ g0 + t, None, f"{site} on its arc", roll=False)
+                    self._joint_reach(world, R @ g0 + t, turn[0], f"{site} on its arc", roll=False, fingers=turn[1])
                 except Failure:
                     break  # the handle has left the reach: let go here
         self.hold(world, 4)
@@ -1998,6 +2014,9 @@ class PhysicsMotion(Motion):
         _, Rg = self._grip_pose(world)
         g, _ = self._grip_pose(world)
         self.move_grip(world, g - Rg[:, 2] * ac["pre_distance"], Rg, torso=torso)
+        if swing and not carries:  # round the leaf's free edge to the base's side of it
+            for wp in self._round_leaf(world, fixture, self._grip_pose(world)[0]):
+                self.move_grip(world, wp, Rg, torso=torso)
         self.go_carry(world)
         if carries:  # back off the leaf, then back where it started (or as near as the door leaves room)
             for wp in self._door_route(world, fixture, home, world.base_pose()):
@@ -2061,22 +2080,36 @@ class PhysicsMotion(Motion):
         took it, 0.93 m off, could not lift it along its arc (2 cm short at a third of the way)."""
         point, pre, _, normal = self.handle_target(world, joint, site)
         start = float(world.d.qpos[world.m.jnt_qposadr[world.m.joint(joint).id]])
-        arc = self._site_path(world, joint, np.linspace(start, value, 4)[1:], site)
+        door = joint == world.env.fixtures[fixture].name_of("door_hinge")
+        values = np.linspace(start, value, 7 if door else 4)[1:]
+        arc = self._site_path(world, joint, values, site)
         depth = float(self.pc(world)["articulation"]["depth"])
-        targets = [(pre, -normal), (point, -normal)] + [(p - normal * depth, None) for p, _ in arc]
+        Rb0 = self._site_path(world, joint, np.array([start]), site)[0][1]
+        targets = [(pre, -normal), (point, -normal)] + [
+            (p - normal * depth, -(Rb @ Rb0.T @ normal) if door else None) for p, Rb in arc
+        ]
+        aim = np.mean([point] + [p for p, _ in arc], axis=0)  # the base faces the middle of the way
         doors = door_segments(world)
+        # a door the arm follows: the handle is on its leaf (not in the way), and the base stays clear
+        # of the leaf wherever it swings
+        others = [dr for dr in doors if not (door and dr[0] == fixture)]
+        sweep = others + (self._leaf_sweep(world, joint, fixture, np.append(values, start)) if door else [])
         here = world.base_pose()
 
         def sight(x: float, y: float) -> bool:  # the arm's way to the handle passes no leaf
-            return all(_segment_distance(np.array([x, y]), point[:2], a, b) > 0.03 for _, a, b in doors)
+            return all(_segment_distance(np.array([x, y]), point[:2], a, b) > 0.03 for _, a, b in others)
 
-        if sight(*here[:2]) and self._reaches(world, targets):
+        if (
+            sight(*here[:2])
+            and footprint_check(world, here[2], sweep)(*here[:2]) is None
+            and self._reaches(world, targets)
+        ):
             return True
         home = world.approach_pose(fixture)
         far = float(self.pc(world)["articulation"]["reach_stance"])
         c, s_ = math.cos(home[2]), math.sin(home[2])
         grid = np.arange(-far, far + 1e-9, 0.05)
-        usual = math.dist(home[:2], point[:2])  # the approach pose's distance to it: in comfortable reach
+        usual = math.dist(home[:2], aim[:2])  # the approach pose's distance to it: in comfortable reach
 
         def spot(b: float, q: float) -> tuple[float, float]:
             return home[0] - b * c - q * s_, home[1] - b * s_ + q * c
@@ -2086,16 +2119,55 @@ class PhysicsMotion(Motion):
         # stopping 2 cm short of the stance left the handle 3 cm out of reach
         shifts = sorted(
             (spot(b, q) for b in grid for q in grid if math.hypot(b, q) <= far),
-            key=lambda xy: abs(math.dist(xy, point[:2]) - usual) + 0.5 * math.dist(xy, home[:2]),
+            key=lambda xy: abs(math.dist(xy, aim[:2]) - usual) + 0.5 * math.dist(xy, home[:2]),
         )
         for x, y in shifts:
-            yaw = math.atan2(point[1] - y, point[0] - x)
-            if footprint_check(world, yaw, doors)(x, y) is not None or footprint_overlap(world, x, y, yaw) > 0:
+            yaw = math.atan2(aim[1] - y, aim[0] - x)
+            if footprint_check(world, yaw, sweep)(x, y) is not None or footprint_overlap(world, x, y, yaw) > 0:
                 continue
             if sight(x, y) and self._reaches(world, targets, (x, y, yaw)):
                 self._go(world, (float(x), float(y), float(yaw)))
                 return True
         return False
+
+    def _round_leaf(self, world: World, fixture: str, g: np.ndarray) -> list[np.ndarray]:
+        """Grip waypoints from ``g`` beside an open leaf, round its free edge, to the base's side of it
+        (none when ``g`` is on that side; reversed, the way from the base's side to ``g``): let go of
+        the fuse box's handle at 1.59 rad, the hand went straight back to the carry pose through the
+        leaf and swung it to 0.87; to take it again, the joint path to the handle hit the leaf."""
+        leaves = [(a, b) for name, a, b in door_segments(world) if name == fixture]
+        if not leaves:
+            return []
+        a, b = leaves[0]
+        along = (b - a) / max(float(np.linalg.norm(b - a)), 1e-9)
+        n = np.array([-along[1], along[0]])
+        base = np.array(world.base_pose()[:2])
+        if (base - a) @ n < 0:
+            n = -n  # towards the base's side
+        if (g[:2] - a) @ n >= 0:
+            return []
+        past = b + along * 0.12
+        return [np.array([*(past - n * 0.08), g[2]]), np.array([*(past + n * 0.1), g[2]])]
+
+    @staticmethod
+    def _leaf_sweep(
+        world: World, joint: str, fixture: str, values: np.ndarray
+    ) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """The door's leaf (hinge to free edge, as ``door_segments``) at each of ``values``; kinematic."""
+        m, d = world.m, world.d
+        adr = m.jnt_qposadr[m.joint(joint).id]
+        q0 = float(d.qpos[adr])
+        b = m.body(world.env.fixtures[fixture].name_of("door")).id
+        width = 2 * float(m.geom_size[m.geom(world.env.fixtures[fixture].name_of("door")).id][1])
+        out = []
+        for v in values:
+            d.qpos[adr] = v
+            mujoco.mj_kinematics(m, d)
+            R = d.xmat[b].reshape(3, 3)
+            out.append((fixture, d.xpos[b][:2].copy(), (d.xpos[b] + R @ np.array([0.0, width, 0.0]))[:2]))
+        d.qpos[adr] = q0
+        mujoco.mj_kinematics(m, d)
+        return out
 
     def _door_route(self, world: World, fixture: str, home: tuple, here: tuple) -> list[tuple[float, float, float]]:
         """Waypoints from ``here`` (beside an open door's leaf, where the door took the robot) to in

@@ -486,6 +486,27 @@ def test_the_fuse_box_lever_is_thrown_from_a_stance_clear_of_the_door_leaf(world
     world.reset(world.spec_path)
 
 
+def test_the_fuse_box_door_is_swung_open_by_the_arm_the_base_standing_clear(world):
+    """Carried open, the wall box's small door took the base into the wall or a neighbour and stopped
+    near 1 rad (0.67 to 1.0 in bench_physics seeds 0, 53, 57), its leaf across the lever. The arm alone
+    now opens it (``articulation.arm_only``), the hand turning with the leaf, from a stance clear of
+    the leaf wherever it swings; the hand comes back round the free edge (straight back, it swung the
+    door from 1.59 to 0.87 rad). Closing is carried, as for the other doors."""
+    from sim.physics_motion import door_segments, footprint_check
+
+    world.reset(world.spec_path)
+    fx = world.env.fixtures["fuse_box"]
+    hinge = world.d.joint(fx.name_of("door_hinge"))
+    do(world, ("goto", "fuse_box"), ("open", "fuse_box"))
+    spec = fx.joint_specs_local["door_hinge"]
+    assert abs(float(hinge.qpos[0]) - spec.open) < 0.1  # all the way open, not stopped at a wall
+    x, y, yaw = world.base_pose()
+    assert footprint_check(world, yaw, door_segments(world))(x, y) is None
+    do(world, ("close", "fuse_box"))
+    assert abs(float(hinge.qpos[0]) - spec.closed) < 0.1 and st.is_open(world, "fuse_box") is False
+    world.reset(world.spec_path)
+
+
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
     """The physical hand holding the bread cannot take the microwave's handle; the agent sets the
     bread down, opens the door, and takes the bread again."""

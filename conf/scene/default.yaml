@@ -143,6 +143,8 @@ physics:
     pass_edge: 0.5        # m past an open leaf's free edge the base goes along it, heading kept, before rounding it
     stop_past: 0.6        # of a door's or drawer's travel: opening, the base carried along stops where it would
                           # meet a neighbour once the part is this far open (a wall stops it anywhere)
+    arm_only: [fuse_box]  # doors the arm opens alone from a stance clear of the leaf's sweep (a wall box's
+                          # small door: carried, the base met the wall or a neighbour and it stopped near 1 rad)
     reach_stance: 0.45    # m: the lever (the base stands while the arm throws it) is taken from the nearest
                           # pose this far from the approach pose that is clear of leaves and reaches it
     stance_shift: 0.24    # m: to take an open part's handle again, where the pose its motion took the
