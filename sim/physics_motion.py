@@ -304,20 +304,25 @@ def _segment_distance(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray
     return min(to_segment(p, a, b), to_segment(q, a, b), to_segment(a, p, q), to_segment(b, p, q))
 
 
+def leaf_segment(world: World, fixture: str) -> tuple[np.ndarray, np.ndarray]:
+    """The floor-plan segment (hinge to free edge) of ``fixture``'s door leaf where it is now."""
+    m, d = world.m, world.d
+    fx = world.env.fixtures[fixture]
+    b = m.body(fx.name_of("door")).id
+    R = d.xmat[b].reshape(3, 3)
+    width = 2 * float(m.geom_size[m.geom(fx.name_of("door")).id][1])
+    return d.xpos[b][:2].copy(), (d.xpos[b] + R @ np.array([0.0, width, 0.0]))[:2]
+
+
 def door_segments(world: World) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Floor-plan segments (hinge to free edge) of the doors that stand open now."""
-    m, d = world.m, world.d
     out = []
     for name, fx in world.env.fixtures.items():
         if "door_hinge" not in fx.joint_specs_local:
             continue
-        if abs(float(d.joint(fx.name_of("door_hinge")).qpos[0])) < 0.05:
+        if abs(float(world.d.joint(fx.name_of("door_hinge")).qpos[0])) < 0.05:
             continue
-        b = m.body(fx.name_of("door")).id
-        gid = m.geom(fx.name_of("door")).id
-        R = d.xmat[b].reshape(3, 3)
-        width = 2 * float(m.geom_size[gid][1])
-        out.append((name, d.xpos[b][:2].copy(), (d.xpos[b] + R @ np.array([0.0, width, 0.0]))[:2]))
+        out.append((name, *leaf_segment(world, name)))
     return out
 
 
@@ -2157,14 +2162,11 @@ class PhysicsMotion(Motion):
         m, d = world.m, world.d
         adr = m.jnt_qposadr[m.joint(joint).id]
         q0 = float(d.qpos[adr])
-        b = m.body(world.env.fixtures[fixture].name_of("door")).id
-        width = 2 * float(m.geom_size[m.geom(world.env.fixtures[fixture].name_of("door")).id][1])
         out = []
         for v in values:
             d.qpos[adr] = v
             mujoco.mj_kinematics(m, d)
-            R = d.xmat[b].reshape(3, 3)
-            out.append((fixture, d.xpos[b][:2].copy(), (d.xpos[b] + R @ np.array([0.0, width, 0.0]))[:2]))
+            out.append((fixture, *leaf_segment(world, fixture)))
         d.qpos[adr] = q0
         mujoco.mj_kinematics(m, d)
         return out
