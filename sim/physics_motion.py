@@ -2087,9 +2087,8 @@ class PhysicsMotion(Motion):
         start = float(world.d.qpos[world.m.jnt_qposadr[world.m.joint(joint).id]])
         door = joint == world.env.fixtures[fixture].name_of("door_hinge")
         values = np.linspace(start, value, 7 if door else 4)[1:]
-        arc = self._site_path(world, joint, values, site)
+        (_, Rb0), *arc = self._site_path(world, joint, np.append(start, values), site)
         depth = float(self.pc(world)["articulation"]["depth"])
-        Rb0 = self._site_path(world, joint, np.array([start]), site)[0][1]
         targets = [(pre, -normal), (point, -normal)] + [
             (p - normal * depth, -(Rb @ Rb0.T @ normal) if door else None) for p, Rb in arc
         ]
