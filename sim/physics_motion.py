@@ -47,13 +47,14 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   base follows the part's rigid motion: an orbit about the hinge, a shift along the slide, the arm
   holding its posture); afterwards the base goes round the open leaf back to where it started.
   Closing starts by driving to where that motion puts the robot for the door's angle now. The
-  fuse box lever, and the fuse box door opening (``articulation.arm_only``: carried, the base met
-  the wall or a neighbour and the door stopped near 1 rad, its leaf across the lever), are followed
-  by the arm alone, the hand turning with a door's leaf, the base standing at a pose
-  (``_reach_stance``) clear of walls, fixtures and open leaves (a door's leaf wherever it swings),
-  whose line to the handle passes no other leaf and from where the IK reaches the take and the
-  whole arc; with none, ``TargetInaccessible``. The hand lets go and comes back round the leaf's
-  free edge. A
+  fuse box lever, and the fuse box door (``articulation.arm_only``: carried, the base met the wall
+  or a neighbour and the door stopped near 1 rad, its leaf across the lever; closing from fully
+  open, the carried pose was in the wall), are followed by the arm alone, the hand turning with a
+  door's leaf, the base standing at a pose (``_reach_stance``) clear of walls, fixtures and open
+  leaves (a door's leaf wherever it swings), whose line to the handle passes no other leaf and from
+  where the IK reaches the take and the whole arc; with none, ``TargetInaccessible``. The hand
+  lets go and comes back round the leaf's free edge; to close, it goes round that edge, closed, and
+  pushes the handle along its arc (``articulation.push_lead`` ahead of it). A
   drawer is not taken to close it: the closed fingertips are put against its knob and the base
   pushes it shut (the free tray slid away from the open fingers). The reach to a drawer's knob ends
   with the OSC when the base stopped short of the IK's roll (``grasp.handle_tolerance``). The
@@ -1310,15 +1311,16 @@ class PhysicsMotion(Motion):
             h = world.d.geom_xpos[handle] - st.object_pos(world, obj)
             facing = float(-inward @ h) > 0.9 * float(np.linalg.norm(h[:2]))
             return world.d.geom_xpos[handle].copy() if facing or not width else None
+        if instance_symbol(obj) == "cup" and world.cfg["objects"]["cup"].get("foot_h", 0.0):
+            # across the foot, as from above, at its centre: the body is as wide as the fingers open (the
+            # grip shifted towards the hand as for a deep body closed 5 cm in front of cup_2's foot)
+            return self._grasp_target(world, obj)[0]
         pts = self._corners(world, obj)
         centre = (pts.max(0) + pts.min(0)) / 2
         depth = float(np.ptp(pts @ inward))
         centre = centre - inward * max(0.0, depth / 2 - gc["side_depth"])
         bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
-        if instance_symbol(obj) == "cup" and world.cfg["objects"]["cup"].get("foot_h", 0.0):
-            # across the foot, as from above: the body is as wide as the fingers open
-            z = float(self._grasp_target(world, obj)[0][2])
-        elif width and float(np.ptp(pts @ u)) > gc["max_width"]:
+        if width and float(np.ptp(pts @ u)) > gc["max_width"]:
             return None
         else:
             z = bottom + max(gc["side_low"], min(0.5 * height, gc["side_high"]))
@@ -1923,19 +1925,31 @@ class PhysicsMotion(Motion):
         slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
         swing = abs(float(d.xaxis[jid][2])) > 0.9  # a door (vertical hinge)
         opening = abs(value - spec.closed) > abs(start - spec.closed)
-        # a small door (the fuse box's) is opened by the arm alone, the base standing clear of its sweep;
-        # it is closed carried (from a stance on the leaf's inner side, the hand round its free edge
-        # took the handle with one pad: the spec scene)
-        carries = (slide or swing) and not (opening and fixture in ac.get("arm_only", []))
+        # a small door (the fuse box's) is opened and closed by the arm alone, the base standing clear of
+        # its sweep. It is pushed shut, the closed fingertips on its handle: carried from fully open, the
+        # pose beside the leaf was in the wall (seeds 0, 57: "no collision-free way there"), and the open
+        # hand round the free edge took the handle with one pad (the spec scene)
+        arm_only = swing and fixture in ac.get("arm_only", [])
+        carries = (slide or swing) and not arm_only
+        push = not opening and (slide or arm_only)
         if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
             orbit = self._stance(world, self.carried_approach(world, joint, fixture), fixture)
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
                 self._go(world, wp)
             self._drive(world, orbit)
         body = int(m.jnt_bodyid[jid])
-        if slide and abs(value - spec.closed) < abs(start - spec.closed):
+        if push:
             # a drawer is pushed shut, the closed fingertips against its knob: it slides freely, and it
             # slid away from the open fingers coming to take the knob
+            if arm_only:  # from a stance clear of the leaf's sweep, the hand round its free edge
+                if not self._reach_stance(world, fixture, joint, site, value):
+                    raise Failure(
+                        "TargetInaccessible", f"no clear pose in front of the {fixture} reaches {site} along its path"
+                    )
+                self._gripper(world, close=True)
+                point, pre, R0, normal = self.handle_target(world, joint, site)
+                for wp in reversed(self._round_leaf(world, fixture, pre)):
+                    self.move_grip(world, wp, R0)
             point, pre, R0, normal = self.handle_target(world, joint, site)
             point = point + normal * ac["depth"]  # on the knob's face, not in it
             self._plan(world, point, -normal, site)
@@ -1956,7 +1970,7 @@ class PhysicsMotion(Motion):
                 raise Failure(
                     "TargetInaccessible", f"no clear pose in front of the {fixture} reaches {site} along its path"
                 )
-            if swing and not carries:  # an open leaf's handle: the hand goes round its free edge first
+            if arm_only:  # an open leaf's handle: the hand goes round its free edge first
                 point, pre, R0, normal = self.handle_target(world, joint, site)
                 for wp in reversed(self._round_leaf(world, fixture, pre)):
                     self.move_grip(world, wp, R0)
@@ -1977,6 +1991,8 @@ class PhysicsMotion(Motion):
             self._weld(world, body, torque=False)  # assist: only after the two-finger hold
         self._moving = int(adr)
         g0, Rg0 = self._grip_pose(world)
+        if push and arm_only:  # the fingertips lead the handle along its arc, pushing it
+            g0 = g0 - normal * float(ac["push_lead"])
         b0 = world.base_pose()
         q_hold = world.d.qpos[world._arm_qadr].copy()
         torso = self._torso(world)

@@ -196,6 +196,19 @@ def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     assert stood @ axis() > math.cos(math.radians(10))  # put down standing, not lying
 
 
+def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
+    """The side grip of a deep object is moved towards the hand (at most ``side_depth`` of it behind
+    the grip); the footed cup is taken across its foot, so that shift closed the fingers 5 cm in front
+    of cup_2's foot, on nothing (bench_physics seeds 0, 29, 72, 83). The grip is at the foot's centre."""
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    for yaw in (0.0, 1.0, 2.5):
+        inward = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        point = motion._side_point(world, "cup", inward, np.array([-inward[1], inward[0], 0.0]))
+        assert np.allclose(point, motion._grasp_target(world, "cup")[0], atol=1e-6)
+        assert np.linalg.norm(point[:2] - st.object_pos(world, "cup")[:2]) < 1e-6
+
+
 def test_bread_held_from_above_is_regrasped_on_the_microwave_and_put_in_level(world):
     """A hand pointing down has link 6 0.3 m above the grip: it does not fit into the microwave (0.24 m
     inside), so nothing taken from an open surface went in. The place sets the bread down on the
@@ -491,7 +504,8 @@ def test_the_fuse_box_door_is_swung_open_by_the_arm_the_base_standing_clear(worl
     near 1 rad (0.67 to 1.0 in bench_physics seeds 0, 53, 57), its leaf across the lever. The arm alone
     now opens it (``articulation.arm_only``), the hand turning with the leaf, from a stance clear of
     the leaf wherever it swings; the hand comes back round the free edge (straight back, it swung the
-    door from 1.59 to 0.87 rad). Closing is carried, as for the other doors."""
+    door from 1.59 to 0.87 rad). The arm pushes it shut too, the closed fingertips on the handle, the
+    base standing: carried from fully open, the pose beside the leaf was in the wall (seeds 0, 57)."""
     from sim.physics_motion import door_segments, footprint_check
 
     world.reset(world.spec_path)
@@ -504,6 +518,7 @@ def test_the_fuse_box_door_is_swung_open_by_the_arm_the_base_standing_clear(worl
     assert footprint_check(world, yaw, door_segments(world))(x, y) is None
     do(world, ("close", "fuse_box"))
     assert abs(float(hinge.qpos[0]) - spec.closed) < 0.1 and st.is_open(world, "fuse_box") is False
+    assert abs(world.base_pose()[2] - yaw) < 0.1  # not carried round with the leaf (1.59 rad)
     world.reset(world.spec_path)
 
 

@@ -145,6 +145,7 @@ physics:
                           # meet a neighbour once the part is this far open (a wall stops it anywhere)
     arm_only: [fuse_box]  # doors the arm opens alone from a stance clear of the leaf's sweep (a wall box's
                           # small door: carried, the base met the wall or a neighbour and it stopped near 1 rad)
+    push_lead: 0.02       # m the closed fingertips lead an arm-only door's handle along its arc, pushing it shut
     reach_stance: 0.45    # m: the lever (the base stands while the arm throws it) is taken from the nearest
                           # pose this far from the approach pose that is clear of leaves and reaches it
     stance_shift: 0.24    # m: to take an open part's handle again, where the pose its motion took the
