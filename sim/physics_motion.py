@@ -25,12 +25,15 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   target). Sideways reaches (handles, buttons, switches), where the OSC from the tucked carry pose
   runs into joint limits, follow a joint-space path to the IK posture, tracked by a joint PD with
   the model's gravity/Coriolis torques written to the arm's torque actuators.
-- **pickup** (``grasp``): top-down over the object's centre across its narrow side (or across
+- **pickup** (``grasp``): top-down over the object's centre across its narrow side (of the sides
+  up to ``grasp.width_slack`` wider, one where the hand's footprint clears its neighbours; a ball
+  at its equator, ``grasp.equator``; or across
   the flat wall panel nearest the robot for rings: mugs, bowls, tape; an upside-down cup across
   the foot on its top), closing fingers squeeze past their stop (``grasp.squeeze``); under an
   overhang (a shelf level, a cabinet, the fridge: ``grasp.front_entry``) the hand goes in front of
   the fixture first and backs out there after; pre-grasp above (reached along a
-  joint-space path to its IK posture, ``grasp.joint_pre``), the OSC's straight descent, close,
+  joint-space path to its IK posture, ``grasp.joint_pre``, ending ``grasp.hover`` higher and
+  going straight down from there: the one path dipped onto a tall box), the OSC's straight descent, close,
   then a probe lift *without any assist*. Success needs contacts of both finger pads with the
   object, fingers stopped by it (not fully closed) and the object risen with the hand; otherwise
   ``ObjectNotPickedUp`` (missed or slipped; the hand opens and goes back). An object wider than
@@ -1014,17 +1017,34 @@ class PhysicsMotion(Motion):
             return points[k], faces[k]
         # the narrow horizontal side of the collision geoms' boxes
         pts = self._corners(world, obj)
-        best, width = None, np.inf
-        for a in np.linspace(0, math.pi, 12, endpoint=False):
-            u = np.array([math.cos(a), math.sin(a), 0.0])
-            w = float(np.ptp(pts @ u))
-            if w < width:
-                best, width = u, w
+        sides = sorted(
+            (float(np.ptp(pts @ u)), k, u)
+            for k, u in enumerate(
+                np.array([math.cos(a), math.sin(a), 0.0]) for a in np.linspace(0, math.pi, 12, endpoint=False)
+            )
+        )
+        width, _, best = sides[0]
         if width > gc["max_width"]:
             raise Failure("ObjectNotPickedUp", f"the {obj} is too wide for the gripper ({width:.2f} m)")
         centre = (pts.max(0) + pts.min(0)) / 2
         point = np.array([centre[0], centre[1], top - min(gc["depth"], 0.5 * e.height)])
+        if sym in gc.get("equator", []):
+            # a ball is pinched at its equator: flat pads above it touch it with their lower edges and
+            # squeeze it down out of the fingers (an apple rose 17 of 30 mm in the probe lift: seed 81)
+            point[2] = min(point[2], float(p[2]))
         point[2] = max(point[2], p[2] + e.bottom + gc["floor_clearance"])
+        # of the sides about as narrow (a round fruit's), one where the 0.2 m hand clears what stands
+        # around: the narrowest closed a finger on the rim of a cup beside a lemon (seed 56)
+        body = world.env.movable_body_ids[obj]
+        best = next(
+            (
+                u
+                for w, _, u in sides
+                if w <= min(width + gc["width_slack"], gc["max_width"])
+                and self._hand_clear(world, point, u, body, fingers=True)
+            ),
+            best,
+        )
         return point, best
 
     @staticmethod
@@ -1076,14 +1096,19 @@ class PhysicsMotion(Motion):
             if not (sym == "mug" and k == 0)
         ]
 
-    def _hand_clear(self, world: World, point: np.ndarray, u: np.ndarray, body: int) -> bool:
+    def _hand_clear(self, world: World, point: np.ndarray, u: np.ndarray, body: int, fingers: bool = False) -> bool:
         """Whether a hand pointing down, its grip at ``point`` and its fingers closing along ``u``, is
         clear of the fixtures around: rays straight down at the hand's two ends (``grasp.hand_half``
         along ``u``) and at its front and back find no surface between ``grasp.hand_clearance`` and
-        ``grasp.hand_height`` above the grip (a sink's rim, a wall beside the object, a board above)."""
+        ``grasp.hand_height`` above the grip (a sink's rim, a wall beside the object, a board above).
+        ``fingers``: rays over the hand's whole footprint (5 along ``u`` by 3 across) and at the open
+        fingertips (``grasp.finger_reach`` along ``u``, 2 cm either side), which reach down to the grip:
+        a cup's rim beside a lemon was between the five rays, under the palm (seed 56)."""
         gc = self.pc(world)["grasp"]
         v = np.cross(np.array([0.0, 0.0, 1.0]), u)
-        for off in (u * gc["hand_half"], -u * gc["hand_half"], v * 0.04, -v * 0.04):
+        grid = [a * u * gc["hand_half"] + b * v * 0.04 for a in (-1, -0.5, 0, 0.5, 1) for b in (-1, 0, 1)]
+        tips = [t * u * gc["finger_reach"] + w * v * 0.02 for t in (1, -1) for w in (-1, 0, 1)]
+        for off in [*grid, *tips] if fingers else (u * gc["hand_half"], -u * gc["hand_half"], v * 0.04, -v * 0.04):
             start = np.array(point, dtype=float) + off
             start[2] = point[2] + gc["hand_height"]
             z = self._surface_z(world, start, False, body)
@@ -1247,6 +1272,19 @@ class PhysicsMotion(Motion):
             # pose stalls short of far or low spots); under an overhang in short legs along the straight
             # line in: one joint path from the entry swung the hand up into the shelf's top board
             legs = [pre] if self._entry_point is None else self._legs(world, self._entry_point, pre)
+            if self._entry_point is None:
+                # from the carry pose to a hover above the pre-grasp pose first, then straight down: the
+                # one joint path's curve dipped 5 cm below its end, over the object (the fingers
+                # knocked a cereal box over on the table: bench_physics seed 62)
+                hover = pre + np.array([0.0, 0.0, gc["hover"]])
+                if ceiling is not None:
+                    hover[2] = min(hover[2], ceiling - gc["overhead_clearance"])
+                if hover[2] > pre[2] + 0.01:
+                    try:
+                        self._joint_reach(world, hover, DOWN, f"over the {obj}", fingers=R[:, 0])
+                        legs = self._legs(world, hover, pre)
+                    except Failure:  # out of the arm's reach up there: the one path
+                        pass
             for leg in legs:
                 self._joint_reach(world, leg, DOWN, f"above the {obj}", fingers=R[:, 0])
             _, R = self._grip_pose(world)

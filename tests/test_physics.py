@@ -209,6 +209,54 @@ def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
         assert np.linalg.norm(point[:2] - st.object_pos(world, "cup")[:2]) < 1e-6
 
 
+def test_a_ball_is_pinched_at_its_equator(world):
+    """Flat pads closed ``depth`` below an apple's top touch it above its equator with their lower
+    edges and squeeze it down out of the fingers: seed 81's apple rose 17 of the probe lift's 30 mm
+    twice and was reported slipped. ``grasp.equator`` balls are pinched at their centre's height."""
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    point, _ = motion._grasp_target(world, "apple")
+    assert abs(point[2] - st.object_pos(world, "apple")[2]) < 1e-6
+
+
+def test_of_the_narrow_sides_the_one_whose_hand_clears_the_neighbours_is_taken(world):
+    """Seed 56: a lemon in the sink 9.5 cm from a cup. Its narrowest side put the palm on the cup's
+    rim (the hand stopped 5 cm above the lemon, twice); a side up to ``width_slack`` wider whose
+    hand footprint is clear of what stands around is taken instead."""
+    world.reset(56)
+    try:
+        motion = world.skills["goto"].motion
+        body = world.env.movable_body_ids["lemon"]
+        point, u = motion._grasp_target(world, "lemon")
+        pts = motion._corners(world, "lemon")
+        widths = {
+            a: float(np.ptp(pts @ np.array([math.cos(a), math.sin(a), 0.0])))
+            for a in np.linspace(0, math.pi, 12, endpoint=False)
+        }
+        narrowest = min(widths, key=widths.get)
+        assert not motion._hand_clear(
+            world, point, np.array([math.cos(narrowest), math.sin(narrowest), 0.0]), body, fingers=True
+        )
+        assert motion._hand_clear(world, point, u, body, fingers=True)
+        assert float(np.ptp(pts @ u)) <= min(widths.values()) + motion.pc(world)["grasp"]["width_slack"] + 1e-9
+    finally:
+        world.reset(world.spec_path)
+
+
+def test_a_tall_box_on_the_table_is_taken_standing(world):
+    """Seed 62: the one joint path from the carry pose to above the cereal box dipped 5 cm below its
+    end and the fingers knocked the box over (then "too wide for the gripper"). The path ends at a
+    hover ``grasp.hover`` above the pre-grasp pose and goes straight down from there."""
+    world.reset(62)
+    try:
+        do(world, ("goto", "cereal"), ("pickup", "cereal"))
+        assert world.held == "cereal"
+        up = world.d.xmat[world.env.movable_body_ids["cereal"]].reshape(3, 3)[:, 2]
+        assert up[2] > 0.9  # held standing, as it stood: taken from above, not knocked over first
+    finally:
+        world.reset(world.spec_path)
+
+
 def test_bread_held_from_above_is_regrasped_on_the_microwave_and_put_in_level(world):
     """A hand pointing down has link 6 0.3 m above the grip: it does not fit into the microwave (0.24 m
     inside), so nothing taken from an open surface went in. The place sets the bread down on the

@@ -92,6 +92,7 @@ physics:
     side_depth: 0.03      # m of a deep object behind the side grip at most (the palm is 4 cm behind it)
     hand_half: 0.1        # m: half the hand's length along the fingers' closing line (a ring's wall is
     hand_clearance: 0.04  # pinched where nothing stands higher than this above the grip under either end)
+    finger_reach: 0.05    # m from the grip to the outside of an open fingertip, along the closing line
     hand_height: 0.3      # m above the grip that the hand and wrist take up (link 6)
     side_carry: [0.45, 0.0, 1.2]  # m, base frame: where a side-held object is carried, hand level (upright)
     approach_speed: 0.15  # m/s descending and probing
@@ -99,11 +100,14 @@ physics:
     depth: 0.03           # m below the object's top where the fingers close
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
     max_width: 0.072      # m: widest side the open fingers (0.08) go around
+    width_slack: 0.025    # m: a side this much wider than the narrowest is taken where the hand clears its neighbours
     min_opening: 0.004    # m: fingers closer than this have missed (nothing between them)
     close_steps: 12       # control steps closing / opening the gripper
     squeeze: 0.015        # m past the closed stop the closing fingers are driven to (grip force)
     front_entry: [shelf, cabinet, fridge]  # objects under an overhang: the hand comes in from the front
     joint_pre: true       # reach the pre-grasp pose along a joint-space path
+    hover: 0.08           # m: that path ends this far above the pre-grasp pose, then straight down (its curve dips)
+    equator: [apple]      # balls: pinched at their centre's height, not ``depth`` below the top
     entry_leg: 0.05       # m: under an overhang that path goes in legs this long along the straight line in
     joint_descent: true   # ... and descend onto the grasp point and lift along one too (not rings: the OSC descends)
     probe_lift: 0.03      # m lifted on friction alone before the weld assist engages
