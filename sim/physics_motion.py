@@ -318,16 +318,32 @@ def leaf_segment(world: World, fixture: str) -> tuple[np.ndarray, np.ndarray]:
     return d.xpos[b][:2].copy(), (d.xpos[b] + R @ np.array([0.0, width, 0.0]))[:2]
 
 
+def _at_joint_values(world: World, joint: str, values, read: Callable[[], Any]) -> list[Any]:
+    """``read()`` with ``joint`` set to each of ``values`` in turn (kinematics only); its value now is put back."""
+    m, d = world.m, world.d
+    adr = m.jnt_qposadr[m.joint(joint).id]
+    q0 = float(d.qpos[adr])
+    out = []
+    try:
+        for v in values:
+            d.qpos[adr] = v
+            mujoco.mj_kinematics(m, d)
+            out.append(read())
+    finally:
+        d.qpos[adr] = q0
+        mujoco.mj_kinematics(m, d)
+    return out
+
+
 def door_segments(world: World) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Floor-plan segments (hinge to free edge) of the doors that stand open now."""
-    out = []
-    for name, fx in world.env.fixtures.items():
-        if "door_hinge" not in fx.joint_specs_local:
-            continue
-        if abs(float(world.d.joint(fx.name_of("door_hinge")).qpos[0])) < 0.05:
-            continue
-        out.append((name, *leaf_segment(world, name)))
-    return out
+    return [(name, *leaf_segment(world, name)) for name in world.env.fixtures if leaf_open(world, name)]
+
+
+def leaf_open(world: World, fixture: str) -> bool:
+    """Whether ``fixture`` has a door leaf that stands open (more than 0.05 rad)."""
+    fx = world.env.fixtures[fixture]
+    return "door_hinge" in fx.joint_specs_local and abs(float(world.d.joint(fx.name_of("door_hinge")).qpos[0])) >= 0.05
 
 
 class PhysicsMotion(Motion):
@@ -1868,17 +1884,13 @@ class PhysicsMotion(Motion):
     ) -> list[tuple[np.ndarray, np.ndarray]]:
         """The site's position and its body's rotation at each joint value (model axis and origin)."""
         m, d = world.m, world.d
-        adr = m.jnt_qposadr[m.joint(joint).id]
-        q0 = float(d.qpos[adr])
         sid = m.site(site).id
-        out = []
-        for v in values:
-            d.qpos[adr] = v
-            mujoco.mj_kinematics(m, d)
-            out.append((d.site_xpos[sid].copy(), d.xmat[m.site_bodyid[sid]].reshape(3, 3).copy()))
-        d.qpos[adr] = q0
-        mujoco.mj_kinematics(m, d)
-        return out
+        return _at_joint_values(
+            world,
+            joint,
+            values,
+            lambda: (d.site_xpos[sid].copy(), d.xmat[m.site_bodyid[sid]].reshape(3, 3).copy()),
+        )
 
     def handle_target(
         self, world: World, joint: str, site: str
@@ -1913,19 +1925,14 @@ class PhysicsMotion(Motion):
     def _part_motion(self, world: World, joint: str, values: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """The rigid motion (R, t: p -> R p + t) of the joint's body from its pose now to each value."""
         m, d = world.m, world.d
-        jid = m.joint(joint).id
-        adr, body = m.jnt_qposadr[jid], m.jnt_bodyid[jid]
-        q0 = float(d.qpos[adr])
+        body = m.jnt_bodyid[m.joint(joint).id]
         x0, R0 = d.xpos[body].copy(), d.xmat[body].reshape(3, 3).copy()
-        out = []
-        for v in values:
-            d.qpos[adr] = v
-            mujoco.mj_kinematics(m, d)
+
+        def motion() -> tuple[np.ndarray, np.ndarray]:
             R = d.xmat[body].reshape(3, 3) @ R0.T
-            out.append((R, d.xpos[body] - R @ x0))
-        d.qpos[adr] = q0
-        mujoco.mj_kinematics(m, d)
-        return out
+            return R, d.xpos[body] - R @ x0
+
+        return _at_joint_values(world, joint, values, motion)
 
     @staticmethod
     def _carry_base(R: np.ndarray, t: np.ndarray, pose: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -2193,10 +2200,9 @@ class PhysicsMotion(Motion):
         (none when ``g`` is on that side; reversed, the way from the base's side to ``g``): let go of
         the fuse box's handle at 1.59 rad, the hand went straight back to the carry pose through the
         leaf and swung it to 0.87; to take it again, the joint path to the handle hit the leaf."""
-        leaves = [(a, b) for name, a, b in door_segments(world) if name == fixture]
-        if not leaves:
+        if not leaf_open(world, fixture):
             return []
-        a, b = leaves[0]
+        a, b = leaf_segment(world, fixture)
         along = (b - a) / max(float(np.linalg.norm(b - a)), 1e-9)
         n = np.array([-along[1], along[0]])
         base = np.array(world.base_pose()[:2])
@@ -2212,17 +2218,7 @@ class PhysicsMotion(Motion):
         world: World, joint: str, fixture: str, values: np.ndarray
     ) -> list[tuple[str, np.ndarray, np.ndarray]]:
         """The door's leaf (hinge to free edge, as ``door_segments``) at each of ``values``; kinematic."""
-        m, d = world.m, world.d
-        adr = m.jnt_qposadr[m.joint(joint).id]
-        q0 = float(d.qpos[adr])
-        out = []
-        for v in values:
-            d.qpos[adr] = v
-            mujoco.mj_kinematics(m, d)
-            out.append((fixture, *leaf_segment(world, fixture)))
-        d.qpos[adr] = q0
-        mujoco.mj_kinematics(m, d)
-        return out
+        return _at_joint_values(world, joint, values, lambda: (fixture, *leaf_segment(world, fixture)))
 
     def _door_route(self, world: World, fixture: str, home: tuple, here: tuple) -> list[tuple[float, float, float]]:
         """Waypoints from ``here`` (beside an open door's leaf, where the door took the robot) to in
