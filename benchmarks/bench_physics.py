@@ -2,10 +2,13 @@
 
     python benchmarks/bench_physics.py [--scenes 10] [--first-seed 0] [--out RUN.jsonl]
     python benchmarks/bench_physics.py --table RUN_A.jsonl RUN_B.jsonl ...
+    python benchmarks/bench_physics.py --table NEW.jsonl ... --against OLD.jsonl ...
 
 ``--out``: one JSON line per finished scene (its steps, physics and fast); a scene already in the
 file is skipped, so a stopped run resumes, and two runs on disjoint seeds (one per core) are merged
 with ``--table``, which prints the same table from the files without simulating anything.
+``--against``: the same rates side by side for two runs (two commits) on the seeds both have, and
+every step whose status changed between them.
 
 For each seeded scene it runs one episode in which every skill is attempted in a state where it
 is possible (the Skill's own preconditions hold): goto a fixture, rotate, move, goto/pickup an
@@ -173,7 +176,7 @@ def print_table(records: list[dict], header: str) -> None:
         "| wall s (mean) | control steps (mean) | fast wall s | physics / fast |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for action in ("goto", "rotate", "move", "pickup", "place", "fill", "clean", "pour", "toggle", "open", "close"):
+    for action in SKILLS:
         if not tried[action]:
             continue
         ps, fs = float(np.mean(secs[action])), float(np.mean(fast_secs[action])) if fast_secs[action] else float("nan")
@@ -186,6 +189,64 @@ def print_table(records: list[dict], header: str) -> None:
     for action, c in modes.items():
         for mode, n in c.most_common():
             print(f"- {action}: {n} x {mode}")
+
+
+SKILLS = ("goto", "rotate", "move", "pickup", "place", "fill", "clean", "pour", "toggle", "open", "close")
+
+
+def where_fast_did(records: list[dict]) -> dict[str, tuple[int, int]]:
+    """Per skill: (physics successes, steps) over the steps that fast fidelity succeeded in."""
+    out: dict[str, list[int]] = defaultdict(lambda: [0, 0])
+    for rec in records:
+        for x in rec["steps"]:
+            if x["fast_status"] == "ActionSuccessful":
+                out[x["action"]][0] += x["status"] == "ActionSuccessful"
+                out[x["action"]][1] += 1
+    return {k: (v[0], v[1]) for k, v in out.items()}
+
+
+def step_keys(rec: dict) -> dict[tuple[str, str, int], dict]:
+    """A scene's steps keyed by (action, target, how many times that pair came before)."""
+    seen: Counter = Counter()
+    out = {}
+    for x in rec["steps"]:
+        key = (x["action"], x["target"])
+        out[(*key, seen[key])] = x
+        seen[key] += 1
+    return out
+
+
+def print_comparison(new: list[dict], old: list[dict], new_name: str, old_name: str) -> None:
+    """Physics success where fast succeeded, per skill, for two runs on the seeds both have, and the
+    steps (same seed, action and target) whose status changed."""
+    old_by = {r["seed"]: r for r in old}
+    common = [r["seed"] for r in new if r["seed"] in old_by]
+    if not common:
+        raise SystemExit(f"no seed is in both {new_name} and {old_name}; compare runs over the same seeds")
+    new_c = [r for r in new if r["seed"] in old_by]
+    old_c = [old_by[s] for s in common]
+    a, b = where_fast_did(new_c), where_fast_did(old_c)
+    print(f"Physics success where fast succeeded, {len(common)} scenes in both ({seed_range(new_c)})\n")
+    print(f"| skill | {old_name} | {new_name} |")
+    print("|---|---|---|")
+    for action in SKILLS:
+        cells = [
+            f"{k}/{n} ({k / max(n, 1):.0%})" if n else "-" for k, n in (b.get(action, (0, 0)), a.get(action, (0, 0)))
+        ]
+        if any(c != "-" for c in cells):
+            print(f"| {action} | {cells[0]} | {cells[1]} |")
+    changed = []
+    for rec_new, rec_old in zip(new_c, old_c, strict=True):
+        before = step_keys(rec_old)
+        for key, x in step_keys(rec_new).items():
+            y = before.get(key)
+            if y is not None and (x["status"] == "ActionSuccessful") != (y["status"] == "ActionSuccessful"):
+                changed.append(
+                    f"- seed {rec_new['seed']} {key[0]} {key[1]}: {y['status']} ({y['message']}) -> "
+                    f"{x['status']} ({x['message']})"
+                )
+    print(f"\nSteps whose success changed ({len(changed)}):\n")
+    print("\n".join(changed) if changed else "(none)")
 
 
 def seed_range(records: list[dict]) -> str:
@@ -202,13 +263,25 @@ def main() -> None:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--out", help="append one JSON line per scene here; scenes already in it are skipped")
     ap.add_argument("--table", nargs="+", metavar="RUN.jsonl", help="print the table from --out files and exit")
+    ap.add_argument(
+        "--against",
+        nargs="+",
+        metavar="OLD.jsonl",
+        help="with --table: compare with this run (another commit) on the seeds both have",
+    )
     add_overrides(ap)
     args = ap.parse_args()
+    if args.against and not args.table:
+        ap.error("--against compares with the run given by --table; pass --table NEW.jsonl ... too")
     if args.table:
-        missing = [p for p in args.table if not Path(p).is_file()]
+        missing = [p for p in args.table + (args.against or []) if not Path(p).is_file()]
         if missing:
             ap.error(f"no such run file: {', '.join(missing)}")
         records = read_records(args.table)
+        if args.against:
+            name = lambda paths: str(Path(paths[0]).parent.name or paths[0])  # noqa: E731
+            print_comparison(records, read_records(args.against), name(args.table), name(args.against))
+            return
         print_table(
             records,
             f"Physics fidelity, {len(records)} seeded scenes ({seed_range(records)}), from {', '.join(args.table)}",

@@ -1112,6 +1112,33 @@ class PhysicsMotion(Motion):
             if not (sym == "mug" and k == 0)
         ]
 
+    def _posture_hits(self, world: World, point: np.ndarray, axis: np.ndarray, label: str, fingers: np.ndarray) -> bool:
+        """Whether the arm, posed by the IK for ``point`` (base roll and torso too), touches anything
+        but the robot; True when the IK does not reach it. Kinematic; the state is put back."""
+        m, d = world.m, world.d
+        try:
+            roll, torso, q_arm, _ = self._plan(world, point, axis, label, fingers=fingers)
+        except Failure:
+            return True
+        ctx = self._ctx(world)
+        robot, base = ctx["robot_bodies"], ctx["base_bodies"]
+        q0 = d.qpos.copy()
+        try:
+            yaw = world.base_pose()[2]
+            qadr = world.arm.base_qadr
+            d.qpos[qadr[:2]] += roll * np.array([math.cos(yaw), math.sin(yaw)])
+            d.qpos[world.arm.qadr] = np.concatenate([[torso], q_arm])
+            mujoco.mj_fwdPosition(m, d)
+            for i in range(d.ncon):
+                b1, b2 = int(m.geom_bodyid[d.contact[i].geom1]), int(m.geom_bodyid[d.contact[i].geom2])
+                for a, b in ((b1, b2), (b2, b1)):
+                    if a in robot and a not in base and b not in robot:
+                        return True
+            return False
+        finally:
+            d.qpos[:] = q0
+            mujoco.mj_fwdPosition(m, d)
+
     def _hand_clear(self, world: World, point: np.ndarray, u: np.ndarray, body: int, fingers: bool = False) -> bool:
         """Whether a hand pointing down, its grip at ``point`` and its fingers closing along ``u``, is
         clear of the fixtures around: rays straight down at the hand's two ends (``grasp.hand_half``
@@ -1295,7 +1322,9 @@ class PhysicsMotion(Motion):
                 hover = pre + np.array([0.0, 0.0, gc["hover"]])
                 if ceiling is not None:
                     hover[2] = min(hover[2], ceiling - gc["overhead_clearance"])
-                if hover[2] > pre[2] + 0.01:
+                # ... where the arm posed there touches nothing (a tap's spout over a bottle in the sink:
+                # the hand came down onto it from the hover, seed 5)
+                if hover[2] > pre[2] + 0.01 and not self._posture_hits(world, hover, DOWN, f"over the {obj}", R[:, 0]):
                     try:
                         self._joint_reach(world, hover, DOWN, f"over the {obj}", fingers=R[:, 0])
                         legs = self._legs(world, hover, pre)

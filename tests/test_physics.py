@@ -257,6 +257,78 @@ def test_a_tall_box_on_the_table_is_taken_standing(world):
         world.reset(world.spec_path)
 
 
+def test_no_hover_where_the_arm_posed_there_meets_the_tap(world):
+    """Seed 5: a bottle in the sink under the tap's spout. The hover above the pre-grasp pose put link 7
+    on the spout, and the hand came down onto it (slipped twice); where the arm posed at the hover
+    touches anything, the one joint path to the pre-grasp pose is taken (it was, before the hover)."""
+    world.reset(5)
+    try:
+        motion = world.skills["goto"].motion
+        do(world, ("goto", "bottle"))
+        point, u = motion._grasp_target(world, "bottle")
+        hover = point + np.array(
+            [0.0, 0.0, motion.pc(world)["grasp"]["pre_height"] + motion.pc(world)["grasp"]["hover"]]
+        )
+        assert motion._posture_hits(world, hover, np.array([0.0, 0.0, -1.0]), "hover", u)
+        do(world, ("pickup", "bottle"))
+        assert world.held == "bottle"
+    finally:
+        world.reset(world.spec_path)
+
+
+def test_bench_physics_compares_two_runs_on_the_seeds_both_have(tmp_path):
+    """``--table NEW --against OLD``: per-skill rates side by side over the common seeds, and the steps
+    whose success changed; no common seed is a one-line error."""
+    import json
+    import subprocess
+    import sys
+
+    def step(action, target, ok, fast=True):
+        status = "ActionSuccessful" if ok else "ObjectNotPickedUp"
+        return {
+            "action": action,
+            "target": target,
+            "status": status,
+            "message": "held" if ok else "the grasp slipped",
+            "seconds": 1.0,
+            "control_steps": 10,
+            "fast_status": "ActionSuccessful" if fast else "InvalidCommand",
+            "fast_seconds": 0.1,
+        }
+
+    old, new = tmp_path / "old" / "a.jsonl", tmp_path / "new" / "a.jsonl"
+    old.parent.mkdir()
+    new.parent.mkdir()
+    old.write_text(
+        "\n".join(
+            json.dumps(r)
+            for r in (
+                {"seed": 1, "steps": [step("pickup", "mug", False), step("goto", "table", True)]},
+                {"seed": 2, "steps": [step("pickup", "apple", True)]},
+            )
+        )
+    )
+    new.write_text(
+        "\n".join(
+            json.dumps(r)
+            for r in (
+                {"seed": 1, "steps": [step("pickup", "mug", True), step("goto", "table", True)]},
+                {"seed": 3, "steps": [step("pickup", "apple", False)]},
+            )
+        )
+    )
+    script = [sys.executable, "benchmarks/bench_physics.py", "--table", str(new), "--against", str(old)]
+    out = subprocess.run(script, capture_output=True, text=True, check=True).stdout
+    assert "1 scenes in both (seeds 1..1)" in out
+    assert "| pickup | 0/1 (0%) | 1/1 (100%) |" in out and "| goto | 1/1 (100%) | 1/1 (100%) |" in out
+    assert "seed 1 pickup mug: ObjectNotPickedUp (the grasp slipped) -> ActionSuccessful (held)" in out
+    assert "Steps whose success changed (1)" in out
+    lone = tmp_path / "lone.jsonl"
+    lone.write_text(json.dumps({"seed": 9, "steps": [step("goto", "table", True)]}))
+    bad = subprocess.run(script[:3] + [str(lone), "--against", str(old)], capture_output=True, text=True)
+    assert bad.returncode != 0 and "no seed is in both" in bad.stderr
+
+
 def test_bread_held_from_above_is_regrasped_on_the_microwave_and_put_in_level(world):
     """A hand pointing down has link 6 0.3 m above the grip: it does not fit into the microwave (0.24 m
     inside), so nothing taken from an open surface went in. The place sets the bread down on the
