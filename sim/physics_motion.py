@@ -1112,32 +1112,93 @@ class PhysicsMotion(Motion):
             if not (sym == "mug" and k == 0)
         ]
 
-    def _posture_hits(self, world: World, point: np.ndarray, axis: np.ndarray, label: str, fingers: np.ndarray) -> bool:
-        """Whether the arm, posed by the IK for ``point`` (base roll and torso too), touches anything
-        but the robot; True when the IK does not reach it. Kinematic; the state is put back."""
+    def _posture_hits(
+        self,
+        world: World,
+        point: np.ndarray,
+        axis: np.ndarray,
+        label: str,
+        fingers: np.ndarray | None,
+        pose: tuple[float, float, float] | None = None,
+        roll: bool = True,
+        ignore: set[int] | None = None,
+    ) -> bool:
+        """Whether the arm, posed by the IK for ``point`` (base roll and torso too; from the base at
+        ``pose``, default where it is), touches anything but the robot and the ``ignore`` bodies' subtrees
+        (the fixture it is meant to touch); True when the IK does not reach it. Kinematic; the state is
+        put back."""
         m, d = world.m, world.d
-        try:
-            roll, torso, q_arm, _ = self._plan(world, point, axis, label, fingers=fingers)
-        except Failure:
-            return True
+        q0 = d.qpos.copy()
         ctx = self._ctx(world)
         robot, base = ctx["robot_bodies"], ctx["base_bodies"]
-        q0 = d.qpos.copy()
+        ignore = set(ignore or ())
+        if world.held is not None:  # in the hand
+            ignore.add(int(world.env.movable_body_ids[world.held]))
         try:
-            yaw = world.base_pose()[2]
-            qadr = world.arm.base_qadr
-            d.qpos[qadr[:2]] += roll * np.array([math.cos(yaw), math.sin(yaw)])
+            if pose is not None:
+                world.set_base_pose(*pose)
+            try:
+                r, torso, q_arm, _ = self._plan(world, point, axis, label, roll=roll, fingers=fingers)
+            except Failure:
+                return True
+            yaw = float(d.qpos[world.arm.base_qadr[2]])  # as the IK rolls the base: in its parent frame
+            d.qpos[world.arm.base_qadr[:2]] += r * np.array([math.cos(yaw), math.sin(yaw)])
             d.qpos[world.arm.qadr] = np.concatenate([[torso], q_arm])
             mujoco.mj_fwdPosition(m, d)
             for i in range(d.ncon):
                 b1, b2 = int(m.geom_bodyid[d.contact[i].geom1]), int(m.geom_bodyid[d.contact[i].geom2])
                 for a, b in ((b1, b2), (b2, b1)):
-                    if a in robot and a not in base and b not in robot:
+                    if a in robot and a not in base and b not in robot and not self._root_in(m, b, ignore):
                         return True
             return False
         finally:
             d.qpos[:] = q0
             mujoco.mj_fwdPosition(m, d)
+
+    def _press_stance(self, world: World, fixture: str, joint: str, site: str) -> bool:
+        """Drive to the pose nearest ``world.approach_pose(fixture)`` (within ``articulation.reach_stance``,
+        about as far from the switch at ``site`` as that pose is), facing it, whose footprint is clear
+        and from where the IK reaches the switch and the point in front of it with the base standing,
+        the arm posed there touching nothing but the fixture (seed 29: link 5 on the top of the time
+        machine beside the colour changer, the fingertip 11 cm short of the green button), and facing
+        along the button's travel within ``toggle.stance_angle`` (from a pose that only missed the
+        neighbour, 40 degrees off, the tilted hand met the panel beside the button). False when there
+        is none."""
+        tc = self.pc(world)["toggle"]
+        target = world.d.site(site).xpos.copy()
+        home = world.approach_pose(fixture)
+        far = float(self.pc(world)["articulation"]["reach_stance"])
+        c, s_ = math.cos(home[2]), math.sin(home[2])
+        grid = np.arange(-far, far + 1e-9, 0.05)
+        usual = math.dist(home[:2], target[:2])
+        spots = sorted(
+            (
+                (home[0] - b * c - q * s_, home[1] - b * s_ + q * c)
+                for b in grid
+                for q in grid
+                if math.hypot(b, q) <= far
+            ),
+            key=lambda xy: abs(math.dist(xy, target[:2]) - usual) + 0.5 * math.dist(xy, home[:2]),
+        )
+        doors = door_segments(world)
+        own = {int(world.env.fixture_body_ids[fixture])}
+        travel = world.d.xaxis[world.m.joint(joint).id].copy()  # the button is pushed along its slide
+        cos_max = math.cos(math.radians(float(tc["stance_angle"])))
+        for x, y in spots:
+            yaw = math.atan2(target[1] - y, target[0] - x)
+            if math.cos(yaw) * travel[0] + math.sin(yaw) * travel[1] < cos_max:
+                continue
+            if footprint_check(world, yaw, doors)(x, y) is not None or footprint_overlap(world, x, y, yaw) > 0:
+                continue
+            f = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+            pre = target - f * tc["pre_distance"]
+            pose = (float(x), float(y), float(yaw))
+            if self._reaches(world, [(pre, f), (target, f)], pose) and not self._posture_hits(
+                world, target, f, site, None, pose=pose, roll=False, ignore=own
+            ):
+                self._go(world, pose)
+                return True
+        return False
 
     def _hand_clear(self, world: World, point: np.ndarray, u: np.ndarray, body: int, fingers: bool = False) -> bool:
         """Whether a hand pointing down, its grip at ``point`` and its fingers closing along ``u``, is
@@ -2330,6 +2391,12 @@ class PhysicsMotion(Motion):
         home = np.array(world.base_pose()[:2])
         f = facing(world)
         target = d.site(site).xpos.copy()
+        fixture = next(n for n, fx in world.env.fixtures.items() if joint.startswith(fx.naming_prefix))
+        own = {int(world.env.fixture_body_ids[fixture])}
+        if self._posture_hits(world, target, f, site, None, ignore=own) and self._press_stance(
+            world, fixture, joint, site
+        ):
+            f = facing(world)  # from a stance where the arm reaching it meets no neighbour
         self._plan(world, target, f, site)
         jadr = m.jnt_qposadr[m.joint(joint).id]
         self._grip = 1.0

@@ -427,6 +427,28 @@ def test_toggle_presses_a_button_and_fill_clean_pour(world):
     assert ("filled", "mug") in p and ("cleaned", "mug") in p and ("holding", "mug") in p
 
 
+def test_a_button_is_pressed_from_a_stance_where_the_arm_misses_the_neighbour(world):
+    """Seed 29: the colour changer beside the time machine. From the approach pose the arm's link 5
+    met the time machine's top and the fingertip stopped 11 cm short of the green button ("did not
+    push ... in"). The press is made from a pose facing along the button's travel where the arm posed
+    at the button touches nothing but the colour changer."""
+    world.reset(29)
+    try:
+        do(world, ("goto", "color_changer"))
+        motion = world.skills["goto"].motion
+        fx = world.env.fixtures["color_changer"]
+        target = world.d.site(fx.name_of("button_green_site")).xpos.copy()
+        own = {int(world.env.fixture_body_ids["color_changer"])}
+        f = np.array([math.cos(world.base_pose()[2]), math.sin(world.base_pose()[2]), 0.0])
+        assert motion._posture_hits(world, target, f, "button", None, ignore=own)  # the time machine
+        do(world, ("toggle", "button_green"))
+        travel = world.d.xaxis[world.m.joint(fx.name_of("button_green_press")).id]
+        yaw = world.base_pose()[2]
+        assert math.cos(yaw) * travel[0] + math.sin(yaw) * travel[1] > math.cos(math.radians(35))
+    finally:
+        world.reset(world.spec_path)
+
+
 def test_the_tap_is_switched_by_its_lever_from_where_the_base_stands(world):
     """The tap's switch is the lever on its spout, in reach of a base stopped at the sink's front (the
     post's top, 0.54 m behind that front, was 5 cm out of reach in every sink mission of Table 4)."""

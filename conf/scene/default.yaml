@@ -159,6 +159,7 @@ physics:
     pre_distance: 0.08    # m before the button along the approach
     push: 0.05            # m past the button site the fingertip is sent (it stops when the joint travels)
     joint_speed: 0.3      # rad/s of the joint-space push
+    stance_angle: 30      # degrees: a stance taken to press a button (the arm met a neighbour) faces along its travel within this
     touch_radius: 0.08    # m: a fingertip contact this near a switch point counts as a touch
     travel_fraction: 0.5  # of the button's travel that counts as pressed
     hold_steps: 10        # control steps over a pour / fill / clean target
