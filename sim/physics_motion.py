@@ -2431,7 +2431,9 @@ class PhysicsMotion(Motion):
             off = self._offset(world, held)
             R = self._hold_R(world)
             goal = point - off
-            roll, torso, q_arm, _ = self._plan(world, goal, DOWN, label)
+            # the hand as it holds the object: level for one taken from the side (planned pointing down,
+            # the OSC could not turn the level hand to that posture: cup_2 "did not get over the sink")
+            roll, torso, q_arm, _ = self._plan(world, goal, self._hold_axis(world), label)
             self._posture(world, q_arm)
             self.move_grip(world, goal + np.array([0.0, 0.0, 0.05]), R, torso=torso, roll=roll)
             self.move_grip(world, goal, R, torso=torso)

@@ -191,6 +191,9 @@ def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     assert world.held == "cup" and motion.grasp_kind == "side"
     assert st.object_pos(world, "cup")[2] > 0.9  # lifted clear of the shelf, in the carry pose
     assert stood @ axis() > math.cos(math.radians(30))  # carried about as it stood (the top-down carry: 90)
+    # held level over the sink to rinse it: planned with the hand pointing down, the OSC could not turn
+    # the level hand there ("the cup did not get over the sink": bench_physics seed 0's cup_2)
+    do(world, ("goto", "sink"), ("clean", "sink"))
     do(world, ("goto", "table"), ("place", "table"))
     assert world.held is None and ("on", "cup", "table") in world.predicates()
     assert stood @ axis() > math.cos(math.radians(10))  # put down standing, not lying
