@@ -1155,6 +1155,26 @@ class PhysicsMotion(Motion):
             d.qpos[:] = q0
             mujoco.mj_fwdPosition(m, d)
 
+    def _stance_spots(self, world: World, fixture: str, aim: np.ndarray) -> list[tuple[float, float]]:
+        """Base positions within ``articulation.reach_stance`` of ``world.approach_pose(fixture)`` (a 5 cm
+        grid), best first: about as far from ``aim`` as the approach pose is, and near that pose. (A
+        stance at the edge of the reach, 0.93 m off the lever, took it but the hand could not follow its
+        arc, or the base stopping 2 cm short of the stance left the handle 3 cm out of reach.)"""
+        home = world.approach_pose(fixture)
+        far = float(self.pc(world)["articulation"]["reach_stance"])
+        c, s_ = math.cos(home[2]), math.sin(home[2])
+        grid = np.arange(-far, far + 1e-9, 0.05)
+        usual = math.dist(home[:2], aim[:2])  # the approach pose's distance to it: in comfortable reach
+        return sorted(
+            (
+                (float(home[0] - b * c - q * s_), float(home[1] - b * s_ + q * c))
+                for b in grid
+                for q in grid
+                if math.hypot(b, q) <= far
+            ),
+            key=lambda xy: abs(math.dist(xy, aim[:2]) - usual) + 0.5 * math.dist(xy, home[:2]),
+        )
+
     def _press_stance(self, world: World, fixture: str, joint: str, site: str) -> bool:
         """Drive to the pose nearest ``world.approach_pose(fixture)`` (within ``articulation.reach_stance``,
         about as far from the switch at ``site`` as that pose is), facing it, whose footprint is clear
@@ -1166,20 +1186,7 @@ class PhysicsMotion(Motion):
         is none."""
         tc = self.pc(world)["toggle"]
         target = world.d.site(site).xpos.copy()
-        home = world.approach_pose(fixture)
-        far = float(self.pc(world)["articulation"]["reach_stance"])
-        c, s_ = math.cos(home[2]), math.sin(home[2])
-        grid = np.arange(-far, far + 1e-9, 0.05)
-        usual = math.dist(home[:2], target[:2])
-        spots = sorted(
-            (
-                (home[0] - b * c - q * s_, home[1] - b * s_ + q * c)
-                for b in grid
-                for q in grid
-                if math.hypot(b, q) <= far
-            ),
-            key=lambda xy: abs(math.dist(xy, target[:2]) - usual) + 0.5 * math.dist(xy, home[:2]),
-        )
+        spots = self._stance_spots(world, fixture, target)
         doors = door_segments(world)
         own = {int(world.env.fixture_body_ids[fixture])}
         travel = world.d.xaxis[world.m.joint(joint).id].copy()  # the button is pushed along its slide
@@ -2260,23 +2267,7 @@ class PhysicsMotion(Motion):
             and self._reaches(world, targets)
         ):
             return True
-        home = world.approach_pose(fixture)
-        far = float(self.pc(world)["articulation"]["reach_stance"])
-        c, s_ = math.cos(home[2]), math.sin(home[2])
-        grid = np.arange(-far, far + 1e-9, 0.05)
-        usual = math.dist(home[:2], aim[:2])  # the approach pose's distance to it: in comfortable reach
-
-        def spot(b: float, q: float) -> tuple[float, float]:
-            return home[0] - b * c - q * s_, home[1] - b * s_ + q * c
-
-        # as far off the handle as the approach pose is, and near that pose: a stance at the edge of the
-        # reach (0.93 m off the lever) took it but the hand could not follow its arc, or the base
-        # stopping 2 cm short of the stance left the handle 3 cm out of reach
-        shifts = sorted(
-            (spot(b, q) for b in grid for q in grid if math.hypot(b, q) <= far),
-            key=lambda xy: abs(math.dist(xy, aim[:2]) - usual) + 0.5 * math.dist(xy, home[:2]),
-        )
-        for x, y in shifts:
+        for x, y in self._stance_spots(world, fixture, aim):
             yaw = math.atan2(aim[1] - y, aim[0] - x)
             if footprint_check(world, yaw, sweep)(x, y) is not None or footprint_overlap(world, x, y, yaw) > 0:
                 continue
