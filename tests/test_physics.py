@@ -302,23 +302,19 @@ def test_bench_physics_compares_two_runs_on_the_seeds_both_have(tmp_path):
     old, new = tmp_path / "old" / "a.jsonl", tmp_path / "new" / "a.jsonl"
     old.parent.mkdir()
     new.parent.mkdir()
-    old.write_text(
-        "\n".join(
-            json.dumps(r)
-            for r in (
-                {"seed": 1, "steps": [step("pickup", "mug", False), step("goto", "table", True)]},
-                {"seed": 2, "steps": [step("pickup", "apple", True)]},
-            )
-        )
+
+    def run_file(path, *records):
+        path.write_text("\n".join(json.dumps(r) for r in records))
+
+    run_file(
+        old,
+        {"seed": 1, "steps": [step("pickup", "mug", False), step("goto", "table", True)]},
+        {"seed": 2, "steps": [step("pickup", "apple", True)]},
     )
-    new.write_text(
-        "\n".join(
-            json.dumps(r)
-            for r in (
-                {"seed": 1, "steps": [step("pickup", "mug", True), step("goto", "table", True)]},
-                {"seed": 3, "steps": [step("pickup", "apple", False)]},
-            )
-        )
+    run_file(
+        new,
+        {"seed": 1, "steps": [step("pickup", "mug", True), step("goto", "table", True)]},
+        {"seed": 3, "steps": [step("pickup", "apple", False)]},
     )
     script = [sys.executable, "benchmarks/bench_physics.py", "--table", str(new), "--against", str(old)]
     out = subprocess.run(script, capture_output=True, text=True, check=True).stdout
@@ -327,7 +323,7 @@ def test_bench_physics_compares_two_runs_on_the_seeds_both_have(tmp_path):
     assert "seed 1 pickup mug: ObjectNotPickedUp (the grasp slipped) -> ActionSuccessful (held)" in out
     assert "Steps whose success changed (1)" in out
     lone = tmp_path / "lone.jsonl"
-    lone.write_text(json.dumps({"seed": 9, "steps": [step("goto", "table", True)]}))
+    run_file(lone, {"seed": 9, "steps": [step("goto", "table", True)]})
     bad = subprocess.run(script[:3] + [str(lone), "--against", str(old)], capture_output=True, text=True)
     assert bad.returncode != 0 and "no seed is in both" in bad.stderr
 
