@@ -8,8 +8,9 @@ every substep, a new goal at the first) without computing observations. Nothing 
 or pinned, with one exception: the fuse box lever is a detent switch (held where the hand left it).
 
 - **base** (``drive_to``): :func:`plan_path` over the floor plan: the straight line if free
-  (``World.base_collides`` plus the leaves of open doors against the base's real footprint box),
-  else the shortest path through one or two grid waypoints; the velocity controller follows it
+  (``World.base_collides`` plus the base's real footprint box against the fixtures' boxes and the
+  leaves of open doors; where that finds no way, without the fixtures' boxes), else the shortest
+  path through one or two grid waypoints; the velocity controller follows it
   (P control in the base frame; robosuite's base controller input is un-rotated and its joints'
   dry friction fed forward, :meth:`PhysicsMotion._base_action`) and stops within
   ``physics.base.tolerance``. A base that stalls short of the goal is ``UnsupportedNavigation``
@@ -48,7 +49,9 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   position-only weld assist to the door, tray or lever body) and the part is moved along its path
   from the joint's axis and origin in the model. A door or drawer carries the robot with it (the
   base follows the part's rigid motion: an orbit about the hinge, a shift along the slide, the arm
-  holding its posture); afterwards the base goes round the open leaf back to where it started.
+  holding its posture), and lets go where the base, stopped by a neighbour, falls
+  ``articulation.lag_stop`` behind its pose once the part is past ``lag_open`` of its travel;
+  afterwards the base goes round the open leaf back to where it started.
   Closing starts by driving to where that motion puts the robot for the door's angle now. The
   fuse box lever, and the fuse box door (``articulation.arm_only``: carried, the base met the wall
   or a neighbour and the door stopped near 1 rad, its leaf across the lever; closing from fully
@@ -132,18 +135,30 @@ def down_grip(u: np.ndarray) -> np.ndarray:
     return np.column_stack([x, np.cross(z, x), z])
 
 
-def plan_path(world: World, start: tuple, goal: tuple, doors: bool = True) -> list[tuple[float, float, float]] | None:
+def plan_path(
+    world: World, start: tuple, goal: tuple, doors: bool = True, boxes: bool = True
+) -> list[tuple[float, float, float]] | None:
     """Base poses to drive through: straight if free, else via one or two grid waypoints (shortest).
 
     Obstacles are the fixtures' footprints (``World.base_collides``) and, with ``doors``, the
-    leaves of open doors against the base's real footprint box (``physics.base.footprint``).
+    leaves of open doors against the base's real footprint box (``physics.base.footprint``); with
+    ``boxes``, also that box against the fixtures' boxes (:func:`box_check`), and where that finds
+    no way, the way without it (the clearance circle alone, as before).
     """
+    way = _plan_way(world, start, goal, doors, True) if boxes else None
+    return way if way is not None else _plan_way(world, start, goal, doors, False)
+
+
+def _plan_way(
+    world: World, start: tuple, goal: tuple, doors: bool, boxes: bool
+) -> list[tuple[float, float, float]] | None:
+    """:func:`plan_path` with the fixtures' boxes checked (``boxes``) or not."""
     pc = world.cfg["physics"]["base"]
     yaw = goal[2]
     s, g = np.array(start[:2]), np.array(goal[:2])
-    doors = door_segments(world) if doors else []
+    segs = door_segments(world) if doors else []
     mid = start[2] + 0.5 * _wrap(yaw - start[2])
-    checks = [footprint_check(world, a, doors) for a in ((yaw, start[2], mid) if doors else (yaw,))]
+    checks = [footprint_check(world, a, segs, boxes) for a in ((yaw, start[2], mid) if doors else (yaw,))]
 
     def collides(x: float, y: float) -> str | None:  # the base turns on the way: its headings then
         for check in checks:
@@ -156,7 +171,7 @@ def plan_path(world: World, start: tuple, goal: tuple, doors: bool = True) -> li
     hit_goal = collides(goal[0], goal[1])
     prefix: list[tuple[float, float, float]] = []
     if hit_start is not None and hit_start.endswith(" door"):  # next to an open door: step off its leaf first
-        name, a, b = next(dd for dd in doors if f"{dd[0]} door" == hit_start)
+        name, a, b = next(dd for dd in segs if f"{dd[0]} door" == hit_start)
         t = np.clip(np.dot(s - a, b - a) / max(np.dot(b - a, b - a), 1e-9), 0.0, 1.0)
         away = s - (a + t * (b - a))
         away /= max(np.linalg.norm(away), 1e-9)
@@ -164,7 +179,7 @@ def plan_path(world: World, start: tuple, goal: tuple, doors: bool = True) -> li
             q = s + away * 0.05 * k
             if collides(float(q[0]), float(q[1])) is None:
                 prefix = [(float(q[0]), float(q[1]), yaw)]
-                rest = plan_path(world, prefix[0], goal, doors=True)
+                rest = _plan_way(world, prefix[0], goal, True, boxes)
                 return None if rest is None else prefix + rest
         return None
 
@@ -205,14 +220,18 @@ def plan_path(world: World, start: tuple, goal: tuple, doors: bool = True) -> li
     return [(float(w[0]), float(w[1]), yaw) for w in best] + [goal]
 
 
-def footprint_check(world: World, yaw: float, doors: list | None = None) -> Callable[[float, float], str | None]:
-    """``collides(x, y)`` at heading ``yaw``: ``World.base_collides`` plus the leaves of open doors."""
+def footprint_check(
+    world: World, yaw: float, doors: list | None = None, boxes: bool = False
+) -> Callable[[float, float], str | None]:
+    """``collides(x, y)`` at heading ``yaw``: ``World.base_collides`` plus the leaves of open doors;
+    with ``boxes``, also the base's real footprint box against the fixtures' boxes (:func:`box_check`)."""
     pc = world.cfg["physics"]["base"]
     doors = door_segments(world) if doors is None else doors
     x0, x1, y0, y1 = pc["footprint"]
     mg = pc["door_margin"]
     Rt = _rz(-yaw)[:2, :2]
     samples = [(name, np.linspace(a, b, 24)) for name, a, b in doors]
+    box = box_check(world, yaw) if boxes else None
 
     def collides(x: float, y: float) -> str | None:
         hit = world.base_collides(x, y, yaw)
@@ -224,9 +243,47 @@ def footprint_check(world: World, yaw: float, doors: list | None = None) -> Call
             dy = np.maximum(np.maximum(y0 - loc[:, 1], loc[:, 1] - y1), 0.0)
             if float(np.min(np.hypot(dx, dy))) < mg:
                 return f"{name} door"
-        return None
+        return None if box is None else box(x, y)
 
     return collides
+
+
+def box_check(world: World, yaw: float) -> Callable[[float, float], str | None]:
+    """``overlaps(x, y)``: the first fixture whose box the base's real footprint box at (x, y, ``yaw``)
+    overlaps by more than ``physics.base.box_allowance`` (separating axes: both boxes' edges), or None.
+
+    ``World.base_collides``' clearance circle (0.35 m round a point 0.2 m behind the base) leaves the
+    front of the 1.0 x 0.5 m box free: a drive planned past a shelf met its bottom board with the
+    base's feet (seed 25, a cabinet door carried open).
+    """
+    pc = world.cfg["physics"]["base"]
+    x0, x1, y0, y1 = pc["footprint"]
+    u, v = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
+    off = u * (x0 + x1) / 2 + v * (y0 + y1) / 2
+    hx, hy = (x1 - x0) / 2, (y1 - y0) / 2
+    names, centres, axes, reach = [], [], [], []
+    for name, fx in world.env.fixtures.items():
+        bid = world.env.fixture_body_ids[name]
+        R = world.d.xmat[bid].reshape(3, 3)[:2, :2]
+        fu, fv = R[:, 0], R[:, 1]
+        ex, ey = fx.size[1] / 2, fx.size[0] / 2
+        A = np.array([u, v, fu, fv])  # the four candidate separating axes
+        names.append(name)
+        centres.append(world.d.xpos[bid][:2].copy())
+        axes.append(A)
+        reach.append(hx * np.abs(A @ u) + hy * np.abs(A @ v) + ex * np.abs(A @ fu) + ey * np.abs(A @ fv))
+    if not names:
+        return lambda x, y: None
+    C, Ax = np.array(centres), np.array(axes)
+    lim = np.array(reach) - float(pc["box_allowance"])
+
+    def overlaps(x: float, y: float) -> str | None:
+        d = np.array([x, y]) + off - C
+        inside = np.all(np.abs(np.einsum("nak,nk->na", Ax, d)) < lim, axis=1)
+        k = np.flatnonzero(inside)
+        return names[int(k[0])] if k.size else None
+
+    return overlaps
 
 
 def _footprint_points(world: World) -> np.ndarray:
@@ -2140,6 +2197,7 @@ class PhysicsMotion(Motion):
         torso = self._torso(world)
         values = np.linspace(start, value, int(ac["waypoints"]) + 1)
         enough = float(ac["stop_past"]) * abs(spec.open - spec.closed)
+        past = float(ac["lag_open"]) * abs(spec.open - spec.closed)
         clear_before = True
         for v, (R, t) in zip(values[1:], self._part_motion(world, joint, values)[1:], strict=True):
             if carries:  # the base carries the arm along with the part; the arm keeps its posture
@@ -2159,6 +2217,14 @@ class PhysicsMotion(Motion):
                     break
                 self._track_base(world, base, q_hold, torso, ac["max_steps"])
                 clear_before = clear
+                lag = math.dist(world.base_pose()[:2], base[:2])
+                if opening and lag > ac["lag_stop"] and abs(float(d.qpos[adr]) - spec.closed) > past:
+                    # the base stopped by a neighbour, the door open past its threshold: let go here. The arm
+                    # took the cabinet door on to 1.15 rad with the base stalled against the counter beside
+                    # it 0.49 m off its pose (1.24 rad once let go); the pose the door's motion gives for
+                    # that was deep in the counter and close's drive there stopped 0.44 m short (seed 55;
+                    # 86 by the sink)
+                    break
             else:
                 # a door's handle turns with its leaf: the hand turns with it (held as taken, the bar
                 # jammed against the palm and the hand lagged 10-15 cm behind the arc); a lever's tip

@@ -663,6 +663,51 @@ def test_the_fuse_box_door_is_swung_open_by_the_arm_the_base_standing_clear(worl
     world.reset(world.spec_path)
 
 
+def test_the_base_is_planned_round_a_fixture_its_real_box_would_meet(world):
+    """Sideways along the table's front, 0.3 m off it and facing it: the clearance circle (0.35 m
+    round a point 0.2 m behind the base) is clear of the table, the 1.0 x 0.5 m footprint box is not
+    (a drive planned past a shelf that way met its bottom board with the base's feet: seed 25). The
+    planner now goes round; without the box, the straight line."""
+    from sim.physics_motion import box_check, plan_path
+
+    world.reset(world.spec_path)
+    fx, bid = world.env.fixtures["table"], world.env.fixture_body_ids["table"]
+    p, R = world.d.xpos[bid][:2].copy(), world.d.xmat[bid].reshape(3, 3)[:2, :2].copy()
+    ex, ey = fx.size[1] / 2, fx.size[0] / 2
+    yaw = math.atan2(-R[1, 0], -R[0, 0])  # facing the table
+
+    def at(lx, ly):
+        q = p + R @ np.array([lx, ly])
+        return (float(q[0]), float(q[1]), yaw)
+
+    start, goal, mid = at(ex + 0.3, -(ey + 0.6)), at(ex + 0.3, ey + 0.6), at(ex + 0.3, 0.0)
+    assert world.base_collides(*mid) is None and box_check(world, yaw)(*mid[:2]) == "table"
+    assert plan_path(world, start, goal, boxes=False) == [goal]
+    way = plan_path(world, start, goal)
+    assert len(way) > 1 and way[-1] == goal
+    assert all(box_check(world, yaw)(*w[:2]) is None for w in way[:-1])
+
+
+def test_a_door_carried_against_a_neighbour_is_let_go_where_the_base_stops(world, tmp_path):
+    """The cabinet beside the sink (bench_physics seed 86's slots): carried open, the base met the
+    sink at a third of the way and stalled there while the arm took the door on to 1.27 rad; the
+    pose the door's motion gives for that angle was deep in the sink, and close's drive there
+    stopped 0.43 m short. The opening now lets go where the base stops (``articulation.lag_stop``)
+    once the door is open past ``lag_open`` of its travel, and close takes it from there."""
+    path = tmp_path / "cabinet_by_sink.yaml"
+    path.write_text(
+        "powered: true\nseed: 86\nfixtures:\n  cabinet: {slot: 8}\n  sink: {slot: 7}\n"
+        "objects:\n  - {id: mug, on: table}\n"
+    )
+    world.reset(path)
+    hinge = world.d.joint(world.env.fixtures["cabinet"].name_of("door_hinge"))
+    do(world, ("goto", "cabinet"), ("open", "cabinet"))
+    assert st.is_open(world, "cabinet")
+    do(world, ("close", "cabinet"))
+    assert abs(float(hinge.qpos[0])) < 0.05 and st.is_open(world, "cabinet") is False
+    world.reset(world.spec_path)
+
+
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
     """The physical hand holding the bread cannot take the microwave's handle; the agent sets the
     bread down, opens the door, and takes the bread again."""

@@ -56,6 +56,7 @@ physics:
     unstick: 0.08         # m: a drive that starts pressed against a fixture first backs off this far
     footprint: [-0.55, 0.45, -0.25, 0.25]  # base and carried arm, box in the base frame (x0, x1, y0, y1)
     door_margin: 0.08     # m kept between that box and an open door's leaf
+    box_allowance: 0.0    # m that box may go into a fixture's box on a planned way (start and goal aside)
     arm_speed: 0.3        # m/s: base speed limit while the arm works
     stall_steps: 15       # control steps without progress before the base gives up on a waypoint
     max_steps: 400        # control steps per drive
@@ -155,6 +156,8 @@ physics:
     stance_shift: 0.24    # m: to take an open part's handle again, where the pose its motion took the
                           # base is not clear (a neighbour beside the leaf), the nearest clear pose up to
                           # this far behind or beside it
+    lag_stop: 0.08        # m: opening, a carried base this far off its pose (stopped by a neighbour) lets go
+    lag_open: 0.4         # of the travel: ... once the part is open past this (the open threshold is a third)
   toggle:
     pre_distance: 0.08    # m before the button along the approach
     push: 0.05            # m past the button site the fingertip is sent (it stops when the joint travels)
