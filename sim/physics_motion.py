@@ -52,7 +52,10 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   holding its posture), and lets go where the base, stopped by a neighbour, falls
   ``articulation.lag_stop`` behind its pose once the part is past ``lag_open`` of its travel;
   afterwards the base goes round the open leaf back to where it started.
-  Closing starts by driving to where that motion puts the robot for the door's angle now. The
+  Closing starts by driving to where that motion puts the robot for the door's angle now; where no
+  pose near that is clear (a door open from the start, its leaf beside a neighbour), the arm pushes
+  the leaf shut as the fuse box's below (``articulation.push_fractions``: all the way, or part of
+  it and the rest carried). The
   fuse box lever, and the fuse box door (``articulation.arm_only``: carried, the base met the wall
   or a neighbour and the door stopped near 1 rad, its leaf across the lever; closing from fully
   open, the carried pose was in the wall), are followed by the arm alone, the hand turning with a
@@ -2102,13 +2105,15 @@ class PhysicsMotion(Motion):
         Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
         return self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture))
 
-    def actuate(self, world: World, joint: str, value: float, site: str) -> None:
+    def actuate(self, world: World, joint: str, value: float, site: str, pushed: bool = False) -> None:
         """Grasp the handle at ``site`` and follow it while ``joint`` goes to ``value``.
 
         A door or drawer carries the robot with it: the base moves with the part's rigid motion
         (an orbit about the hinge axis, a shift along the slide), so the handle keeps its pose in
         the base frame while the arm holds it; a lever (horizontal axis) is followed by the arm.
-        Closing starts from where that motion puts the robot for the part's angle now.
+        Closing starts from where that motion puts the robot for the part's angle now; where no pose
+        near that is clear, the arm first pushes the leaf shut (or part of the way, then ``pushed``:
+        the rest carried).
         """
         ac = self.pc(world)["articulation"]
         m, d = world.m, world.d
@@ -2131,6 +2136,19 @@ class PhysicsMotion(Motion):
         arm_only = swing and fixture in ac.get("arm_only", [])
         carries = (slide or swing) and not arm_only
         push = not opening and (slide or arm_only)
+        final, standing = value, False
+        if carries and swing and not opening and not pushed and abs(start - spec.closed) > 0.02:
+            if self._stance(world, self.carried_approach(world, joint, fixture), fixture, strict=True) is None:
+                # nowhere clear near the pose the door's motion gives to take its handle (a door that
+                # stood open from the start, its leaf beside a neighbour: the pose is in that or the
+                # wall; the microwave and cabinet of the spec scene, seeds 52, 85, 99): the arm pushes
+                # the leaf shut as the fuse box's, from a stance clear of its sweep, or as far along as
+                # a stance reaches, and the rest is carried
+                for frac in ac["push_fractions"]:
+                    v = start + (value - start) * float(frac)
+                    if self._reach_stance(world, fixture, joint, site, v):
+                        arm_only, carries, push, value, standing = True, False, True, v, True
+                        break
         if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
             orbit = self._stance(world, self.carried_approach(world, joint, fixture), fixture)
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
@@ -2141,7 +2159,7 @@ class PhysicsMotion(Motion):
             # a drawer is pushed shut, the closed fingertips against its knob: it slides freely, and it
             # slid away from the open fingers coming to take the knob
             if arm_only:  # from a stance clear of the leaf's sweep, the hand round its free edge
-                if not self._reach_stance(world, fixture, joint, site, value):
+                if not standing and not self._reach_stance(world, fixture, joint, site, value):
                     raise Failure(
                         "TargetInaccessible", f"no clear pose in front of the {fixture} reaches {site} along its path"
                     )
@@ -2251,11 +2269,17 @@ class PhysicsMotion(Motion):
             for wp in self._door_route(world, fixture, home, world.base_pose()):
                 self._go(world, wp)
             self._go(world, free_near(world, home))
+        if value != final:  # pushed part of the way: the rest carried, from the pose for the angle now
+            self.actuate(world, joint, final, site, pushed=True)
+            return
         self._check_joint(world, joint, start, value)
 
-    def _stance(self, world: World, pose: tuple[float, float, float], fixture: str) -> tuple[float, float, float]:
+    def _stance(
+        self, world: World, pose: tuple[float, float, float], fixture: str, strict: bool = False
+    ) -> tuple[float, float, float] | None:
         """``pose``, or the nearest pose behind or beside it (its own frame, up to ``stance_shift``) where
-        the base's real footprint is clear of walls, other fixtures and their open leaves (the pose
+        the base's real footprint is clear of walls, other fixtures and their open leaves (with none:
+        ``pose``, or None with ``strict``; the pose
         the part's own motion gives stands beside its leaf by design: counted, it moved cabinet seed
         3's base 6 cm off a pose that took the handle, and the grasp then failed).
 
@@ -2280,7 +2304,7 @@ class PhysicsMotion(Motion):
             x, y = pose[0] - back * c - side * s, pose[1] - back * s + side * c
             if clear(x, y):
                 return (float(x), float(y), yaw)
-        return pose
+        return None if strict else pose
 
     def _reaches(self, world: World, targets: list[tuple[np.ndarray, np.ndarray]], pose: tuple | None = None) -> bool:
         """Whether the arm's IK reaches every (point, axis) of ``targets`` in turn with the base standing

@@ -708,6 +708,22 @@ def test_a_door_carried_against_a_neighbour_is_let_go_where_the_base_stops(world
     world.reset(world.spec_path)
 
 
+def test_a_door_open_from_the_start_is_pushed_shut_by_the_arm(world):
+    """The microwave stands open from the start (fully, 1.6 rad): the pose its door's motion gives
+    for that angle is beside the leaf, in no clear spot (the base stopped 0.41 m short of it). The
+    arm pushes the leaf shut, as the fuse box's, from a stance clear of its sweep."""
+    from sim.scene import FixtureSpec, SceneSpec
+
+    spec = SceneSpec.load(world.spec_path)
+    spec.fixtures["microwave"] = FixtureSpec(open=True)
+    world.reset(spec)
+    hinge = world.d.joint(world.env.fixtures["microwave"].name_of("door_hinge"))
+    assert float(hinge.qpos[0]) < -1.5
+    do(world, ("goto", "microwave"), ("close", "microwave"))
+    assert abs(float(hinge.qpos[0])) < 0.05 and st.is_open(world, "microwave") is False
+    world.reset(world.spec_path)
+
+
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
     """The physical hand holding the bread cannot take the microwave's handle; the agent sets the
     bread down, opens the door, and takes the bread again."""

@@ -156,6 +156,8 @@ physics:
     stance_shift: 0.24    # m: to take an open part's handle again, where the pose its motion took the
                           # base is not clear (a neighbour beside the leaf), the nearest clear pose up to
                           # this far behind or beside it
+    push_fractions: [1.0, 0.66]  # of the way shut the arm pushes a door whose carried stance is not clear
+                          # (the first a stance reaches; the rest carried)
     lag_stop: 0.08        # m: opening, a carried base this far off its pose (stopped by a neighbour) lets go
     lag_open: 0.4         # of the travel: ... once the part is open past this (the open threshold is a third)
   toggle:
