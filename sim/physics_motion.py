@@ -71,7 +71,8 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   ``TargetInaccessible``; a hand that holds an object cannot take a handle
   (``AlreadyHoldingObject``).
 - **toggle** (``press``, ``reach``): closed fingertips approach along the robot's heading and push
-  the button until its joint travels or the fingertips touch the button body; a lamp or tap switch
+  the button, straight in (joint paths over ``grasp.entry_leg`` legs), until its joint travels or
+  the fingertips touch the button body; a lamp or tap switch
   counts when the hand touches its fixture near the switch point; else ``TargetOutOfRange``.
 - **pour/fill/clean** (``reach`` with the held object and a downward axis): the held object is
   taken over the target and held; the skill changes device state only if the object got there
@@ -2492,10 +2493,17 @@ class PhysicsMotion(Motion):
             touched[0] = touched[0] or self._hand_touches(world, button)
             return pressed[0] >= tc["travel_fraction"] * travel
 
-        try:
-            self._joint_reach(world, target + f * tc["push"], f, site, roll=False, speed=tc["joint_speed"], stop=done)
-        except Failure:
-            self._joint_reach(world, target, f, site, roll=False, speed=tc["joint_speed"], stop=done)
+        # straight in, in legs: one joint path from before the button to past it arced 3 cm up and 2 cm
+        # aside, and a finger met the panel beside the green button (seed 24)
+        for k, p in enumerate(self._legs(world, pre, target + f * tc["push"])):
+            if done():
+                break
+            try:
+                self._joint_reach(world, p, f, site, roll=False, speed=tc["joint_speed"], stop=done)
+            except Failure:
+                if k == 0:
+                    self._joint_reach(world, target, f, site, roll=False, speed=tc["joint_speed"], stop=done)
+                break
         self.hold(world, 2)
         done()
         self.move_grip(world, self._grip_pose(world)[0] - f * tc["pre_distance"], self._grip_pose(world)[1])

@@ -724,6 +724,24 @@ def test_a_door_open_from_the_start_is_pushed_shut_by_the_arm(world):
     world.reset(world.spec_path)
 
 
+def test_a_button_to_the_side_is_pushed_straight_in(world, tmp_path):
+    """Seed 24's colour changer, the base where that episode's drive left it (3 cm right of the
+    approach pose): one joint path from before the green button to past it arced 3 cm up and 2 cm
+    aside, and a finger pressed the panel beside the button ("did not push ... in (0.000 m)"). The
+    push now goes straight in, in short legs."""
+    path = tmp_path / "colour_changer.yaml"
+    path.write_text(
+        "powered: true\nseed: 24\nfixtures:\n  color_changer: {slot: 1}\nobjects:\n  - {id: mug, on: table}\n"
+    )
+    world.reset(path)
+    do(world, ("goto", "color_changer"))
+    world.set_base_pose(0.016, 1.088, 1.571)  # as bench_physics seed 24 arrived, from the table
+    world.skills["goto"].motion.hold(world, 10)
+    [res] = do(world, ("toggle", "button_green"))
+    assert "green" in res.message
+    world.reset(world.spec_path)
+
+
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
     """The physical hand holding the bread cannot take the microwave's handle; the agent sets the
     bread down, opens the door, and takes the bread again."""
