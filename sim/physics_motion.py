@@ -70,8 +70,8 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
   joint must end past the third-of-travel threshold (``state.is_open``), else
   ``TargetInaccessible``; a hand that holds an object cannot take a handle
   (``AlreadyHoldingObject``).
-- **toggle** (``press``, ``reach``): closed fingertips approach along the robot's heading and push
-  the button, straight in (joint paths over ``grasp.entry_leg`` legs), until its joint travels or
+- **toggle** (``press``, ``reach``): closed fingertips approach along the button's travel (a
+  switch: the robot's heading) and push the button, straight in (joint paths over ``grasp.entry_leg`` legs), until its joint travels or
   the fingertips touch the button body; a lamp or tap switch
   counts when the hand touches its fixture near the switch point; else ``TargetOutOfRange``.
 - **pour/fill/clean** (``reach`` with the held object and a downward axis): the held object is
@@ -2471,14 +2471,23 @@ class PhysicsMotion(Motion):
         tc = self.pc(world)["toggle"]
         m, d = world.m, world.d
         home = np.array(world.base_pose()[:2])
-        f = facing(world)
+        # along the button's travel (its slide axis, pressed in at +): from a stance turned 28 degrees
+        # off it, a push along the heading slid the fingertips off the green button (seed 29)
+        travel_axis = np.array(d.xaxis[m.joint(joint).id], dtype=float)
+        travel_axis[2] = 0.0
+        along = float(np.linalg.norm(travel_axis)) > 0.9
+
+        def push_axis() -> np.ndarray:
+            return travel_axis / np.linalg.norm(travel_axis) if along else facing(world)
+
+        f = push_axis()
         target = d.site(site).xpos.copy()
         fixture = next(n for n, fx in world.env.fixtures.items() if joint.startswith(fx.naming_prefix))
         own = {int(world.env.fixture_body_ids[fixture])}
         if self._posture_hits(world, target, f, site, None, ignore=own) and self._press_stance(
             world, fixture, joint, site
         ):
-            f = facing(world)  # from a stance where the arm reaching it meets no neighbour
+            f = push_axis()  # from a stance where the arm reaching it meets no neighbour
         self._plan(world, target, f, site)
         jadr = m.jnt_qposadr[m.joint(joint).id]
         self._grip = 1.0

@@ -742,6 +742,25 @@ def test_a_button_to_the_side_is_pushed_straight_in(world, tmp_path):
     world.reset(world.spec_path)
 
 
+def test_a_button_is_pushed_along_its_travel_from_a_turned_stance(world, tmp_path):
+    """Seed 29's layout, the colour changer beside the time machine, the base where a goto from the
+    table leaves it: the arm posed at the green button meets the time machine, the press stance
+    turns the base 28 degrees, and the push along the new heading slid the fingertips off the
+    button onto the panel. The push now goes along the button's travel (its slide axis)."""
+    slots = dict(table=10, counter=9, shelf=2, cabinet=1, drawer=6, microwave=8, fridge=5, sink=0)
+    slots.update(time_machine=11, color_changer=15, fuse_box=4, trash_can=7, lamp=13)
+    path = tmp_path / "seed29.yaml"
+    path.write_text(
+        "powered: true\nseed: 29\nfixtures:\n"
+        + "".join(f"  {name}: {{slot: {slot}}}\n" for name, slot in slots.items())
+        + "objects:\n  - {id: mug, on: table}\n"
+    )
+    world.reset(path)
+    [_, res] = do(world, ("goto", "color_changer"), ("toggle", "button_green"))
+    assert "green" in res.message
+    world.reset(world.spec_path)
+
+
 def test_the_agent_frees_its_hand_to_open_a_door_in_physics(world):
     """The physical hand holding the bread cannot take the microwave's handle; the agent sets the
     bread down, opens the door, and takes the bread again."""
