@@ -2484,10 +2484,21 @@ class PhysicsMotion(Motion):
         target = d.site(site).xpos.copy()
         fixture = next(n for n, fx in world.env.fixtures.items() if joint.startswith(fx.naming_prefix))
         own = {int(world.env.fixture_body_ids[fixture])}
-        if self._posture_hits(world, target, f, site, None, ignore=own) and self._press_stance(
+
+        def reachable() -> bool:  # the IK (rolling the base) reaches the button and the point before it
+            try:
+                self._plan(world, target, f, site)
+                self._plan(world, target - f * tc["pre_distance"], f, f"before {site}")
+            except Failure:
+                return False
+            return True
+
+        # from a stance where the arm reaching it meets no neighbour, or, where the base stopped short
+        # (seed 0: 2 cm out of reach of the red button), one it reaches it from
+        if (self._posture_hits(world, target, f, site, None, ignore=own) or not reachable()) and self._press_stance(
             world, fixture, joint, site
         ):
-            f = push_axis()  # from a stance where the arm reaching it meets no neighbour
+            f = push_axis()
         self._plan(world, target, f, site)
         jadr = m.jnt_qposadr[m.joint(joint).id]
         self._grip = 1.0

@@ -749,15 +749,35 @@ def test_a_button_is_pushed_along_its_travel_from_a_turned_stance(world, tmp_pat
     button onto the panel. The push now goes along the button's travel (its slide axis)."""
     slots = dict(table=10, counter=9, shelf=2, cabinet=1, drawer=6, microwave=8, fridge=5, sink=0)
     slots.update(time_machine=11, color_changer=15, fuse_box=4, trash_can=7, lamp=13)
-    path = tmp_path / "seed29.yaml"
+    world.reset(layout(tmp_path, 29, slots))
+    [_, res] = do(world, ("goto", "color_changer"), ("toggle", "button_green"))
+    assert "green" in res.message
+    world.reset(world.spec_path)
+
+
+def layout(tmp_path, seed: int, slots: dict) -> object:
+    """A scene file with a bench_physics seed's fixtures in their slots (powered, a mug on the table)."""
+    path = tmp_path / f"seed{seed}.yaml"
     path.write_text(
-        "powered: true\nseed: 29\nfixtures:\n"
+        f"powered: true\nseed: {seed}\nfixtures:\n"
         + "".join(f"  {name}: {{slot: {slot}}}\n" for name, slot in slots.items())
         + "objects:\n  - {id: mug, on: table}\n"
     )
-    world.reset(path)
-    [_, res] = do(world, ("goto", "color_changer"), ("toggle", "button_green"))
-    assert "green" in res.message
+    return path
+
+
+def test_a_button_out_of_reach_where_the_base_stopped_is_pressed_from_a_stance(world, tmp_path):
+    """Seed 0's layout, the base where that episode's drive to the colour changer stopped (8 cm
+    short of the approach pose): the red button's pre-press point was 2 cm out of the arm's reach
+    ("the arm cannot reach before ..."). The press now drives to a stance it reaches it from."""
+    slots = dict(table=4, counter=15, shelf=2, cabinet=0, drawer=9, microwave=1, fridge=10, sink=7)
+    slots.update(time_machine=8, color_changer=14, fuse_box=6, trash_can=12, lamp=11)
+    world.reset(layout(tmp_path, 0, slots))
+    do(world, ("goto", "color_changer"))
+    world.set_base_pose(1.254, -1.249, -0.78)  # as bench_physics seed 0 arrived at d25de19
+    world.skills["goto"].motion.hold(world, 10)
+    [res] = do(world, ("toggle", "button_red"))
+    assert "red" in res.message
     world.reset(world.spec_path)
 
 
