@@ -2137,7 +2137,7 @@ class PhysicsMotion(Motion):
         arm_only = swing and fixture in ac.get("arm_only", [])
         carries = (slide or swing) and not arm_only
         push = not opening and (slide or arm_only)
-        final, standing = value, False
+        final, standing = value, False  # where the joint is to end; the base already at a stance
         if carries and swing and not opening and not pushed and abs(start - spec.closed) > 0.02:
             if self._stance(world, self.carried_approach(world, joint, fixture), fixture, strict=True) is None:
                 # nowhere clear near the pose the door's motion gives to take its handle (a door that
@@ -2145,8 +2145,8 @@ class PhysicsMotion(Motion):
                 # wall; the microwave and cabinet of the spec scene, seeds 52, 85, 99): the arm pushes
                 # the leaf shut as the fuse box's, from a stance clear of its sweep, or as far along as
                 # a stance reaches, and the rest is carried
-                for frac in ac["push_fractions"]:
-                    v = start + (value - start) * float(frac)
+                for frac in map(float, ac["push_fractions"]):
+                    v = value if frac >= 1.0 else start + (value - start) * frac
                     if self._reach_stance(world, fixture, joint, site, v):
                         arm_only, carries, push, value, standing = True, False, True, v, True
                         break
