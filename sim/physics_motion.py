@@ -2138,8 +2138,11 @@ class PhysicsMotion(Motion):
         carries = (slide or swing) and not arm_only
         push = not opening and (slide or arm_only)
         final, standing = value, False  # where the joint is to end; the base already at a stance
-        if carries and swing and not opening and not pushed and abs(start - spec.closed) > 0.02:
-            if self._stance(world, self.carried_approach(world, joint, fixture), fixture, strict=True) is None:
+        orbit = None
+        if carries and abs(start - spec.closed) > 0.02:  # the pose the part's motion took the robot to
+            carried = self.carried_approach(world, joint, fixture)
+            orbit = self._stance(world, carried, fixture, strict=True)
+            if orbit is None and swing and not opening and not pushed:
                 # nowhere clear near the pose the door's motion gives to take its handle (a door that
                 # stood open from the start, its leaf beside a neighbour: the pose is in that or the
                 # wall; the microwave and cabinet of the spec scene, seeds 52, 85, 99): the arm pushes
@@ -2150,8 +2153,8 @@ class PhysicsMotion(Motion):
                     if self._reach_stance(world, fixture, joint, site, v):
                         arm_only, carries, push, value, standing = True, False, True, v, True
                         break
-        if carries and abs(start - spec.closed) > 0.02:  # stand where the part's motion took the robot
-            orbit = self._stance(world, self.carried_approach(world, joint, fixture), fixture)
+            orbit = carried if orbit is None else orbit  # none clear: that pose itself
+        if carries and orbit is not None:  # stand where the part's motion took the robot
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
                 self._go(world, wp)
             self._drive(world, orbit)

@@ -51,6 +51,17 @@ def do(world, *plan):
     return out
 
 
+def layout(tmp_path, seed: int, slots: dict) -> object:
+    """A scene file with a bench_physics seed's fixtures (those given) in their slots, powered, a mug on the table."""
+    path = tmp_path / f"seed{seed}.yaml"
+    path.write_text(
+        f"powered: true\nseed: {seed}\nfixtures:\n"
+        + "".join(f"  {name}: {{slot: {slot}}}\n" for name, slot in slots.items())
+        + "objects:\n  - {id: mug, on: table}\n"
+    )
+    return path
+
+
 def test_physics_is_selected_and_steps_the_controllers(world):
     from sim.physics_motion import PhysicsMotion
 
@@ -694,12 +705,7 @@ def test_a_door_carried_against_a_neighbour_is_let_go_where_the_base_stops(world
     pose the door's motion gives for that angle was deep in the sink, and close's drive there
     stopped 0.43 m short. The opening now lets go where the base stops (``articulation.lag_stop``)
     once the door is open past ``lag_open`` of its travel, and close takes it from there."""
-    path = tmp_path / "cabinet_by_sink.yaml"
-    path.write_text(
-        "powered: true\nseed: 86\nfixtures:\n  cabinet: {slot: 8}\n  sink: {slot: 7}\n"
-        "objects:\n  - {id: mug, on: table}\n"
-    )
-    world.reset(path)
+    world.reset(layout(tmp_path, 86, dict(cabinet=8, sink=7)))
     hinge = world.d.joint(world.env.fixtures["cabinet"].name_of("door_hinge"))
     do(world, ("goto", "cabinet"), ("open", "cabinet"))
     assert st.is_open(world, "cabinet")
@@ -729,11 +735,7 @@ def test_a_button_to_the_side_is_pushed_straight_in(world, tmp_path):
     approach pose): one joint path from before the green button to past it arced 3 cm up and 2 cm
     aside, and a finger pressed the panel beside the button ("did not push ... in (0.000 m)"). The
     push now goes straight in, in short legs."""
-    path = tmp_path / "colour_changer.yaml"
-    path.write_text(
-        "powered: true\nseed: 24\nfixtures:\n  color_changer: {slot: 1}\nobjects:\n  - {id: mug, on: table}\n"
-    )
-    world.reset(path)
+    world.reset(layout(tmp_path, 24, dict(color_changer=1)))
     do(world, ("goto", "color_changer"))
     world.set_base_pose(0.016, 1.088, 1.571)  # as bench_physics seed 24 arrived, from the table
     world.skills["goto"].motion.hold(world, 10)
@@ -753,17 +755,6 @@ def test_a_button_is_pushed_along_its_travel_from_a_turned_stance(world, tmp_pat
     [_, res] = do(world, ("goto", "color_changer"), ("toggle", "button_green"))
     assert "green" in res.message
     world.reset(world.spec_path)
-
-
-def layout(tmp_path, seed: int, slots: dict) -> object:
-    """A scene file with a bench_physics seed's fixtures in their slots (powered, a mug on the table)."""
-    path = tmp_path / f"seed{seed}.yaml"
-    path.write_text(
-        f"powered: true\nseed: {seed}\nfixtures:\n"
-        + "".join(f"  {name}: {{slot: {slot}}}\n" for name, slot in slots.items())
-        + "objects:\n  - {id: mug, on: table}\n"
-    )
-    return path
 
 
 def test_a_button_out_of_reach_where_the_base_stopped_is_pressed_from_a_stance(world, tmp_path):
