@@ -451,6 +451,21 @@ class PhysicsMotion(Motion):
             controller.update(force=True)
         composite.reset()
         self._squeeze(world)  # the gripper's command range as every grasp sets it (the reset restored the model's)
+        self._open_ramp(ctx["robot"])
+
+    def _open_ramp(self, robot: Any) -> None:
+        """The gripper's command ramp at "open", as the hand is after a reset.
+
+        robosuite's Panda gripper turns the -1/+1 action into a command that moves 0.2 a step
+        towards it (``current_action``, kept on the gripper model). It was whatever the last
+        episode left (closed after a grasp) or, in a new world, zero (half shut), so the fingers
+        closed for the first steps of an episode by an amount that depended on what ran before,
+        and the same seed went differently after other seeds in the same world (bench_physics).
+        """
+        for gripper in robot.gripper.values():
+            gripper.current_action = np.zeros(gripper.dof)
+            for _ in range(int(math.ceil(1.0 / float(getattr(gripper, "speed", 1.0)))) + 1):
+                gripper.format_action(np.full(gripper.dof, self._grip))
 
     def _ctx(self, world: World) -> dict[str, Any]:
         if world.fidelity != "physics":

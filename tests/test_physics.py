@@ -177,6 +177,28 @@ def test_a_shelf_grasp_in_a_later_episode_comes_in_from_the_front(world):
     assert world.held == "bowl" and motion._entry_point is not None
 
 
+def test_an_episode_after_a_reset_runs_step_for_step_as_one_before_it(world):
+    """A reset leaves nothing of the episode before: the gripper's command ramp (robosuite keeps it
+    on the gripper model, 0.2 a step towards the action) was what the last episode left, so after a
+    grasp the fingers of the next episode shut for its first steps, and bench_physics' seed 62 went
+    differently after seeds 50-61 in the same world than alone."""
+    motion = world.skills["goto"].motion
+
+    def episode() -> np.ndarray:
+        world.reset(world.spec_path)
+        qpos = []
+        motion.observer = lambda w: qpos.append(w.d.qpos.copy())
+        try:
+            motion.hold(world, 8)
+        finally:
+            motion.observer = None
+        return np.array(qpos)
+
+    first = episode()
+    motion._gripper(world, close=True)  # the last episode ended with the hand shut
+    assert np.array_equal(episode(), first)
+
+
 def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     """On the shelf's middle level the top board is 0.26 m over the cup's grasp point; a hand pointing
     down has link 6 about 0.3 m above the grip and met the board in front of the shelf. The hand
