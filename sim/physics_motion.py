@@ -2121,7 +2121,9 @@ class PhysicsMotion(Motion):
         Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
         return self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture))
 
-    def actuate(self, world: World, joint: str, value: float, site: str, pushed: bool = False) -> None:
+    def actuate(
+        self, world: World, joint: str, value: float, site: str, pushed: bool = False, push_only: bool = False
+    ) -> None:
         """Grasp the handle at ``site`` and follow it while ``joint`` goes to ``value``.
 
         A door or drawer carries the robot with it: the base moves with the part's rigid motion
@@ -2129,7 +2131,8 @@ class PhysicsMotion(Motion):
         the base frame while the arm holds it; a lever (horizontal axis) is followed by the arm.
         Closing starts from where that motion puts the robot for the part's angle now; where no pose
         near that is clear, the arm first pushes the leaf shut (or part of the way, then ``pushed``:
-        the rest carried).
+        the rest carried). ``push_only``: pushed shut so, or not at all (a closing whose handle the fingers
+        did not take).
         """
         ac = self.pc(world)["articulation"]
         m, d = world.m, world.d
@@ -2154,9 +2157,11 @@ class PhysicsMotion(Motion):
         push = not opening and (slide or arm_only)
         final, standing = value, False  # where the joint is to end; the base already at a stance
         orbit = None
+        if push_only and abs(start - spec.closed) <= 0.02:
+            return  # letting go after the tries swung it shut
         if carries and abs(start - spec.closed) > 0.02:  # the pose the part's motion took the robot to
             carried = self.carried_approach(world, joint, fixture)
-            orbit = self._stance(world, carried, fixture, strict=True)
+            orbit = None if push_only else self._stance(world, carried, fixture, strict=True)
             if orbit is None and swing and not opening and not pushed:
                 # nowhere clear near the pose the door's motion gives to take its handle (a door that
                 # stood open from the start, its leaf beside a neighbour: the pose is in that or the
@@ -2168,6 +2173,14 @@ class PhysicsMotion(Motion):
                     if self._reach_stance(world, fixture, joint, site, v):
                         arm_only, carries, push, value, standing = True, False, True, v, True
                         break
+                else:
+                    if push_only:
+                        if abs(start - spec.closed) <= abs(spec.open - spec.closed) / 3:
+                            return  # letting go after the tries swung it shut (as far as ``state`` counts)
+                        raise Failure(
+                            "TargetOutOfRange",
+                            f"the gripper could not take {site} (no two-finger hold), and no clear pose pushes it shut",
+                        )
             orbit = carried if orbit is None else orbit  # none clear: that pose itself
         if carries and orbit is not None:  # stand where the part's motion took the robot
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
@@ -2223,6 +2236,12 @@ class PhysicsMotion(Motion):
                 self.move_grip(world, g + normal * ac["pre_distance"], R0)
             else:
                 self._let_go(world, R0, normal, np.array(home[:2]))
+                if carries and swing and not opening and not pushed:
+                    # one pad on the handle pushed the free leaf away, each try further open (cabinet
+                    # seed 9: -1.35 to -1.63 rad); the arm pushes it shut instead, from a stance clear
+                    # of its sweep (as a door open from the start), from where the tries left it
+                    self.actuate(world, joint, value, site, push_only=True)
+                    return
                 raise Failure("TargetOutOfRange", f"the gripper could not take {site} (no two-finger hold)")
             self._weld(world, body, torque=False)  # assist: only after the two-finger hold
         self._moving = int(adr)

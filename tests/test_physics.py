@@ -752,6 +752,23 @@ def test_a_door_open_from_the_start_is_pushed_shut_by_the_arm(world):
     world.reset(world.spec_path)
 
 
+def test_a_door_whose_handle_the_fingers_miss_is_pushed_shut_by_the_arm(world, tmp_path):
+    """Seed 9's cabinet, opened by its episode to -1.37 rad (it swings on once let go), the base
+    where that left it: closing, one pad met the handle and pushed the free leaf further open, each
+    try ("could not take cabinet_handle (no two-finger hold)": seeds 9, 49, 78, 89 at 958717b). The
+    arm then pushes it shut from a stance clear of its sweep, as a door open from the start."""
+    slots = dict(table=2, counter=15, shelf=6, cabinet=1, drawer=5, microwave=8, fridge=0, sink=9)
+    slots.update(time_machine=4, color_changer=7, fuse_box=11, trash_can=10, lamp=13)
+    world.reset(layout(tmp_path, 9, slots))
+    hinge = world.env.fixtures["cabinet"].name_of("door_hinge")
+    world.set_joint(hinge, -1.3716, pin=False)
+    world.set_base_pose(0.178, 1.072, 1.571)
+    world.skills["goto"].motion.hold(world, 1)  # kinematics and contacts at the new state
+    do(world, ("close", "cabinet"))
+    assert abs(float(world.d.joint(hinge).qpos[0])) < 0.05 and st.is_open(world, "cabinet") is False
+    world.reset(world.spec_path)
+
+
 def test_a_button_to_the_side_is_pushed_straight_in(world, tmp_path):
     """Seed 24's colour changer, the base where that episode's drive left it (3 cm right of the
     approach pose): one joint path from before the green button to past it arced 3 cm up and 2 cm
