@@ -1784,7 +1784,9 @@ class PhysicsMotion(Motion):
         a container), let go, retract to the carry pose and let it settle. ``turn``: the hand turns
         the object this much about the vertical on the way (radians); ``out``: after the retract up,
         the hand moves by this much (level) before it goes down to the carry pose."""
-        if entry is not None and self._level_hold(world):
+        if self._level_hold(world):
+            # on an open surface too (the spot itself as the way in): the OSC stalled the level hand 4 cm
+            # over the table and let a milk carton go there; it fell over (seeds 25, 66)
             self._set_in_level(world, obj, pos, entry)
             return
         pc = self.pc(world)["place"]
@@ -1834,7 +1836,7 @@ class PhysicsMotion(Motion):
         self.go_carry(world, home)
         self.hold(world, pc["rest_steps"])
 
-    def _set_in_level(self, world: World, obj: str, pos: np.ndarray, entry: np.ndarray) -> None:
+    def _set_in_level(self, world: World, obj: str, pos: np.ndarray, entry: np.ndarray | None) -> None:
         """A level-held object into a container: along joint-space paths (as the side grasp came) to
         in front of the opening at the spot's height, in over the spot in short legs, down until it
         touches, let go, and back out the same way. The OSC does not hold a level hand that low: it
@@ -1843,6 +1845,9 @@ class PhysicsMotion(Motion):
         The hand is turned so that the object stands upright (the level carry tilts it back by the
         side grasp's pitch), and every posture is solved from ``robot.arm_level_qpos``: from the arm's
         own joints the solve ended with the hand 40 to 60 degrees down at the cavity's height.
+
+        ``entry`` None (an open surface): in over the spot itself, and out back along the approach
+        by ``place.side_back`` (straight up, the open fingers caught a cup's lip).
         """
         pc = self.pc(world)["place"]
         speed = self.pc(world)["arm"]["joint_approach_speed"]
@@ -1860,7 +1865,11 @@ class PhysicsMotion(Motion):
         flat = np.array([axis[0], axis[1], 0.0]) / max(float(np.linalg.norm(axis[:2])), 1e-9)
         ahead = max(0.0, float(np.max((self._corners(world, obj) - g) @ flat)))
         out = pc["entry_out"] - pc["level_entry_out"]  # nearer the opening: the hand is level only near it
-        e = entry - off - flat * (ahead - out) + np.array([0.0, 0.0, pc["lift"]])
+        if entry is None:
+            e, leave = above, above - flat * pc["side_back"]
+        else:
+            e = entry - off - flat * (ahead - out) + np.array([0.0, 0.0, pc["lift"]])
+            leave = e
         roll = self._level_roll(world, [above], axis, also=[e])
         if roll is None:
             raise Failure("TargetOutOfRange", f"the arm cannot hold the {obj} level at the spot from where it stands")
@@ -1890,7 +1899,7 @@ class PhysicsMotion(Motion):
         self._open_hand(world)
         g, _ = self._grip_pose(world)
         back = g + np.array([0.0, 0.0, 0.02])
-        for leg in [back, *self._legs(world, back, e + np.array([0.0, 0.0, 0.02]))]:
+        for leg in [back, *self._legs(world, back, leave + np.array([0.0, 0.0, 0.02]))]:
             reach(leg, f"out of the spot for {obj}")
         self.go_carry(world, home)
         self.hold(world, pc["rest_steps"])

@@ -232,6 +232,34 @@ def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     assert stood @ axis() > math.cos(math.radians(10))  # put down standing, not lying
 
 
+def test_a_carton_taken_from_the_side_is_set_down_standing_on_the_table(world, tmp_path):
+    """bench_physics seed 25: the milk, taken level from the shelf, was lowered onto the table by
+    the OSC, which stalled the level hand 4 cm over it; let go there, the carton fell over ("came to
+    rest 0.11 m beside and -0.07 m above the spot"). A level-held object is now set down on an open
+    surface as into a container: joint paths down until it touches, out back along the approach."""
+    slots = dict(table=6, counter=7, shelf=10, cabinet=0, drawer=1, microwave=8, fridge=4, sink=5)
+    slots.update(time_machine=3, color_changer=2, fuse_box=9, trash_can=15, lamp=13)
+    path = tmp_path / "seed25.yaml"
+    path.write_text(
+        "seed: 25\npowered: false\nfixtures:\n"
+        + "".join(f"  {name}: {{slot: {slot}}}\n" for name, slot in slots.items())
+        + "objects:\n  - {id: milk, on: shelf}\n"
+    )
+    world.reset(path)
+    world.set_object_pose("milk", np.array([-1.83506, 0.0000751, 0.86075]))  # where seed 25 has it
+    motion = world.skills["goto"].motion
+    motion.hold(world, 5)
+    # the episode's own steps, so that the base comes to the table as it did (its move is refused)
+    for step in [("goto", "microwave"), ("rotate", "left_90"), ("move", "backward")]:
+        world.execute([step])
+    do(world, ("goto", "milk"), ("pickup", "milk"))
+    assert motion.grasp_kind == "side"
+    do(world, ("goto", "table"), ("place", "table"))
+    up = world.d.xmat[world.env.movable_body_ids["milk"]].reshape(3, 3)[2, 2]
+    assert ("on", "milk", "table") in world.predicates() and up > math.cos(math.radians(10))
+    world.reset(world.spec_path)
+
+
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
     """The side grip of a deep object is moved towards the hand (at most ``side_depth`` of it behind
     the grip); the footed cup is taken across its foot, so that shift closed the fingers 5 cm in front
