@@ -1860,14 +1860,14 @@ class PhysicsMotion(Motion):
         off = Rc @ self._offset(world, obj)
         goal = pos - off
         above = goal + np.array([0.0, 0.0, pc["lift"]])
-        # the entry is for the grip: held from the side the object reaches ahead of it (a mug by its
-        # handle, 9 cm: its far side met the microwave's front on the way down)
         flat = np.array([axis[0], axis[1], 0.0]) / max(float(np.linalg.norm(axis[:2])), 1e-9)
-        ahead = max(0.0, float(np.max((self._corners(world, obj) - g) @ flat)))
-        out = pc["entry_out"] - pc["level_entry_out"]  # nearer the opening: the hand is level only near it
         if entry is None:
             e, leave = above, above - flat * pc["side_back"]
         else:
+            # the entry is for the grip: held from the side the object reaches ahead of it (a mug by its
+            # handle, 9 cm: its far side met the microwave's front on the way down)
+            ahead = max(0.0, float(np.max((self._corners(world, obj) - g) @ flat)))
+            out = pc["entry_out"] - pc["level_entry_out"]  # nearer the opening: the hand is level only near it
             e = entry - off - flat * (ahead - out) + np.array([0.0, 0.0, pc["lift"]])
             leave = e
         roll = self._level_roll(world, [above], axis, also=[e])

@@ -51,13 +51,14 @@ def do(world, *plan):
     return out
 
 
-def layout(tmp_path, seed: int, slots: dict) -> object:
-    """A scene file with a bench_physics seed's fixtures (those given) in their slots, powered, a mug on the table."""
+def layout(tmp_path, seed: int, slots: dict, objects: str = "{id: mug, on: table}", powered: bool = True) -> object:
+    """A scene file with a bench_physics seed's fixtures (those given) in their slots, powered, a mug on the
+    table (or the one object given)."""
     path = tmp_path / f"seed{seed}.yaml"
     path.write_text(
-        f"powered: true\nseed: {seed}\nfixtures:\n"
+        f"powered: {str(powered).lower()}\nseed: {seed}\nfixtures:\n"
         + "".join(f"  {name}: {{slot: {slot}}}\n" for name, slot in slots.items())
-        + "objects:\n  - {id: mug, on: table}\n"
+        + f"objects:\n  - {objects}\n"
     )
     return path
 
@@ -239,13 +240,7 @@ def test_a_carton_taken_from_the_side_is_set_down_standing_on_the_table(world, t
     surface as into a container: joint paths down until it touches, out back along the approach."""
     slots = dict(table=6, counter=7, shelf=10, cabinet=0, drawer=1, microwave=8, fridge=4, sink=5)
     slots.update(time_machine=3, color_changer=2, fuse_box=9, trash_can=15, lamp=13)
-    path = tmp_path / "seed25.yaml"
-    path.write_text(
-        "seed: 25\npowered: false\nfixtures:\n"
-        + "".join(f"  {name}: {{slot: {slot}}}\n" for name, slot in slots.items())
-        + "objects:\n  - {id: milk, on: shelf}\n"
-    )
-    world.reset(path)
+    world.reset(layout(tmp_path, 25, slots, objects="{id: milk, on: shelf}", powered=False))
     world.set_object_pose("milk", np.array([-1.83506, 0.0000751, 0.86075]))  # where seed 25 has it
     motion = world.skills["goto"].motion
     motion.hold(world, 5)
