@@ -101,9 +101,11 @@ def _procedural(symbol: str, name: str, dims: dict[str, Any], scale: float) -> P
     x = Mjcf(name)
     d = {k: v * scale for k, v in dims.items() if k != "scale_step"}
     bottom = None  # the body frame's height above the object's lowest point: half the height unless set
-    if symbol in ("mug", "bowl"):
+    if symbol in ("mug", "bowl", "plate"):  # a plate: a shallow bowl, whose low rim a gripper pinches
         r, h, t = d["r"], d["h"], d["t"]
-        parts = _ring(x, r, h, t, 0.0, rgba) + [x.cyl((0, 0, -h / 2 + t / 2), r - t, t / 2, rgba, "base")]
+        # a plate is plastic (0.07 kg): held at its rim by two pads, a 0.16 kg one tipped out of them
+        floor = 'density="400"' if symbol == "plate" else ""
+        parts = _ring(x, r, h, t, 0.0, rgba) + [x.cyl((0, 0, -h / 2 + t / 2), r - t, t / 2, rgba, "base", floor)]
         if symbol == "mug":
             parts.append(x.box((r + 0.012, 0, 0), (0.012, 0.006, h / 3), rgba, "handle"))
         half = (r, r, h / 2)
@@ -117,10 +119,6 @@ def _procedural(symbol: str, name: str, dims: dict[str, Any], scale: float) -> P
         if fr > 0 and fh > 0:
             parts.append(x.cyl((0, 0, h / 2 + fh / 2), fr, fh / 2, rgba, "foot", plastic))
         half, bottom = (r, r, (h + fh) / 2), -h / 2
-    elif symbol == "plate":
-        r, h = d["r"], d["h"]
-        parts = [x.cyl((0, 0, 0), r, h / 2, rgba, "disc", extra='density="500"')]
-        half = (r, r, h / 2)
     elif symbol == "apple":
         r = d["r"]
         parts = [

@@ -105,7 +105,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 EEF_BODY = "gripper0_right_eef"
 PADS = ("gripper0_right_finger1_pad_collision", "gripper0_right_finger2_pad_collision")
-RINGS = ("mug", "bowl", "tape")  # grasped over their wall (the upside-down cup: across its foot)
+RINGS = ("mug", "bowl", "plate", "tape")  # grasped over their wall (the upside-down cup: across its foot)
 WELD_PREFIX = "beast_grasp_"
 _SPHERE_DIRS = np.array(
     [[math.cos(a), math.sin(a), 0.0] for a in np.linspace(0.0, 2 * math.pi, 16, endpoint=False)]
@@ -231,7 +231,7 @@ def footprint_check(
     with ``boxes``, also the base's real footprint box against the fixtures' boxes (:func:`box_check`)."""
     pc = world.cfg["physics"]["base"]
     doors = door_segments(world) if doors is None else doors
-    x0, x1, y0, y1 = pc["footprint"]
+    x0, x1, y0, y1 = base_footprint(world)
     mg = pc["door_margin"]
     Rt = _rz(-yaw)[:2, :2]
     samples = [(name, np.linspace(a, b, 24)) for name, a, b in doors]
@@ -252,6 +252,22 @@ def footprint_check(
     return collides
 
 
+def base_footprint(world: World) -> tuple[float, float, float, float]:
+    """``physics.base.footprint`` (x0, x1, y0, y1, base frame), grown to take in what the hand holds.
+
+    A plate held at its rim sticks out of the hand up to 0.2 m: 4 cm past the box's front at the
+    carry pose, where the drive to the table took it into the microwave's corner and knocked it out
+    of the fingers (bench_physics seed 50). The held object's collision geoms, where they are now.
+    """
+    x0, x1, y0, y1 = (float(v) for v in world.cfg["physics"]["base"]["footprint"])
+    if world.held is None or world.held not in world.contact_geoms:
+        return x0, x1, y0, y1
+    bp, bR = PhysicsMotion._base_frame(world)
+    loc = (PhysicsMotion._corners(world, world.held) - bp) @ bR
+    lo, hi = loc.min(0), loc.max(0)
+    return min(x0, float(lo[0])), max(x1, float(hi[0])), min(y0, float(lo[1])), max(y1, float(hi[1]))
+
+
 def box_check(world: World, yaw: float) -> Callable[[float, float], str | None]:
     """``overlaps(x, y)``: the first fixture whose box the base's real footprint box at (x, y, ``yaw``)
     overlaps by more than ``physics.base.box_allowance`` (separating axes: both boxes' edges), or None.
@@ -261,7 +277,7 @@ def box_check(world: World, yaw: float) -> Callable[[float, float], str | None]:
     base's feet (seed 25, a cabinet door carried open).
     """
     pc = world.cfg["physics"]["base"]
-    x0, x1, y0, y1 = pc["footprint"]
+    x0, x1, y0, y1 = base_footprint(world)
     u, v = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
     off = u * (x0 + x1) / 2 + v * (y0 + y1) / 2
     hx, hy = (x1 - x0) / 2, (y1 - y0) / 2
@@ -292,7 +308,7 @@ def box_check(world: World, yaw: float) -> Callable[[float, float], str | None]:
 
 def _footprint_points(world: World) -> np.ndarray:
     """Points on the outline of the base's real footprint box (base frame, x forward)."""
-    x0, x1, y0, y1 = world.cfg["physics"]["base"]["footprint"]
+    x0, x1, y0, y1 = base_footprint(world)
     u, v = np.linspace(x0, x1, 14), np.linspace(y0, y1, 8)
     return np.vstack(
         [

@@ -509,7 +509,7 @@ class World:
         sym = instance_symbol(receptacle)
         if sym in ("bowl", "plate"):
             q, eq = st.object_pos(self, receptacle), st.object_extent(self, receptacle)
-            floor = q[2] + eq.bottom + (eq.height if sym == "plate" else self.cfg["objects"]["bowl"]["t"])
+            floor = q[2] + eq.bottom + self.cfg["objects"][sym]["t"]
             spot = np.array([q[0], q[1], floor - e.bottom + 0.003])
             return spot if accept is None or accept(spot) else None
         reg = st.fixture_region(self, receptacle)

@@ -116,6 +116,23 @@ def test_pickup_holds_with_both_fingers_and_place_rests_on_the_table(world):
     assert not world.d.eq_active.any()
 
 
+def test_a_plate_is_pinched_at_its_rim_carried_and_set_down_flat(world, tmp_path):
+    """A plate is a shallow bowl (a 2.5 cm rim round its floor): the fingers pinch the rim nearest the
+    robot, both pads on it, and it is carried and set down lying flat. As a flat 1.2 cm disc it was
+    refused ("too wide for the gripper (0.20 m)": bench_physics seeds 7, 50, 65, 82)."""
+    world.reset(layout(tmp_path, 7, {"table": 1, "fridge": 4}, objects="{id: plate, on: table}"))
+    motion = world.skills["goto"].motion
+    body = world.env.movable_body_ids["plate"]
+    z0 = float(st_pos(world, "plate")[2])
+    do(world, ("goto", "table"), ("pickup", "plate"))
+    assert world.held == "plate" and all(motion._pad_contacts(world, {body}))
+    assert world.d.eq_active[world._physics_weld] == 1 and float(st_pos(world, "plate")[2]) > z0 + 0.1
+    do(world, ("goto", "counter"), ("place", "counter"))
+    up = world.d.xmat[body].reshape(3, 3)[2, 2]
+    assert world.held is None and ("on", "plate", "counter") in world.predicates() and up > math.cos(math.radians(5))
+    world.reset(world.spec_path)
+
+
 def test_a_bowl_is_pinched_square_across_one_wall_panel_and_held(world):
     """A ring's wall is flat panels: the fingers close along one panel's normal (not the bare
     direction to the robot, up to 18 degrees askew), squeezing past their closed stop, and the

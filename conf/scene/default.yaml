@@ -241,7 +241,8 @@ objects:
   cup: {r: 0.05, h: 0.10, t: 0.005, foot_r: 0.025, foot_h: 0.02, scale_step: 0.3}  # cup_2 is 30% larger, so it
                              # can cover cup; the foot (on top: the cup is upside down) is what a gripper takes
   bowl: {r: 0.075, h: 0.06, t: 0.006}
-  plate: {r: 0.1, h: 0.012}
+  plate: {r: 0.1, h: 0.025, t: 0.005}  # a 2.5 cm rim round a floor, both t thick (0.09 kg): a gripper pinches
+                                       # the rim; the flat 1.2 cm disc it was had nothing to take
   apple: {r: 0.035}
   banana: {r: 0.018, h: 0.16}
   tape: {r: 0.035, h: 0.03}
