@@ -113,6 +113,11 @@ _SPHERE_DIRS = np.array(
 )
 
 
+class StoppedShort(Failure):
+    """The hand stopped short of a grasp (the arm blocked on the way, or its controller stalled): the
+    fingers are not closed on nothing (that was reported as a slipped grasp)."""
+
+
 def _wrap(a: float) -> float:
     return float((a + math.pi) % (2 * math.pi) - math.pi)
 
@@ -1135,7 +1140,8 @@ class PhysicsMotion(Motion):
         if width > gc["max_width"]:
             raise Failure("ObjectNotPickedUp", f"the {obj} is too wide for the gripper ({width:.2f} m)")
         centre = (pts.max(0) + pts.min(0)) / 2
-        point = np.array([centre[0], centre[1], top - min(gc["depth"], 0.5 * e.height)])
+        depth = float(gc.get("depth_of", {}).get(sym, gc["depth"]))
+        point = np.array([centre[0], centre[1], top - min(depth, 0.5 * e.height)])
         if sym in gc.get("equator", []):
             # a ball is pinched at its equator: flat pads above it touch it with their lower edges and
             # squeeze it down out of the fingers (an apple rose 17 of 30 mm in the probe lift: seed 81)
@@ -1405,6 +1411,10 @@ class PhysicsMotion(Motion):
         else:
             self.move_grip(world, pre, R, torso=self._torso_goal, roll=self._roll_goal)
             self.move_grip(world, point, R, speed=gc["approach_speed"], torso=self._torso_goal)
+        if axis is None:  # from above: the hand must have come down to the object to close on it
+            short = float(np.linalg.norm(self._grip_pose(world)[0] - point))
+            if short > gc["stop_short"]:
+                raise StoppedShort("TargetOutOfRange", f"the hand stopped {short:.2f} m short of the {label}")
         self._gripper(world, close=True)
         a, b = self._pad_contacts(world, bodies)
         return a and b and self._finger_opening(world) > gc["min_opening"]
@@ -1426,6 +1436,10 @@ class PhysicsMotion(Motion):
         for k in range(attempts):
             try:
                 R, joint = self._grasp_once(world, obj, body)
+            except StoppedShort:  # the arm is out (over or under a board): back to the carry pose first
+                self._back_out(world, self._entry_point, self._grip_pose(world)[1])
+                self.go_carry(world, home)
+                raise
             except Failure:
                 if not k:
                     raise

@@ -272,6 +272,49 @@ def test_a_carton_taken_from_the_side_is_set_down_standing_on_the_table(world, t
     world.reset(world.spec_path)
 
 
+def test_a_cereal_box_is_pinched_by_the_pads_near_its_top(world, tmp_path):
+    """bench_physics seed 62: the cereal's 3 cm sides, gripped 3 cm below its top, met the finger links
+    above the pads first; the pads closed to 3.7 cm with one of them on the box, and both tries slipped.
+    Gripped ``grasp.depth_of.cereal`` (1.2 cm) below its top, only the pads meet it."""
+    slots = dict(table=3, counter=11, shelf=2, cabinet=0, drawer=6, microwave=10, fridge=4, sink=1)
+    slots.update(time_machine=7, color_changer=8, fuse_box=14, trash_can=13, lamp=9)
+    world.reset(layout(tmp_path, 62, slots, objects="{id: cereal, on: table}"))
+    world.set_object_pose("cereal", np.array([-1.3842, -1.73477, 0.82458]))  # where seed 62 has it
+    motion = world.skills["goto"].motion
+    motion.hold(world, 5)
+    for step in [("goto", "fridge"), ("rotate", "right_90"), ("move", "backward")]:
+        world.execute([step])
+    body = world.env.movable_body_ids["cereal"]
+    do(world, ("goto", "cereal"), ("pickup", "cereal"))
+    assert world.held == "cereal" and all(motion._pad_contacts(world, {body}))
+    assert world.d.eq_active[world._physics_weld] == 1
+    world.reset(world.spec_path)
+
+
+def test_a_hand_that_stops_short_under_a_shelf_board_is_target_out_of_range(world, tmp_path):
+    """bench_physics seed 39: the hand, going in under the shelf's board to the cereal at its back,
+    stalled 0.22 m short and closed on nothing ("the grasp of the cereal slipped"). It is not closed
+    there: TargetOutOfRange (the agent's recovery drives closer and retries), the arm back at the carry
+    pose, the cereal where it stood."""
+    slots = dict(table=5, counter=4, shelf=6, cabinet=8, drawer=3, microwave=11, fridge=9, sink=7)
+    slots.update(time_machine=10, color_changer=0, fuse_box=2, trash_can=1, lamp=15)
+    world.reset(layout(tmp_path, 39, slots, objects="{id: cereal, on: shelf}"))
+    world.set_object_pose("cereal", np.array([2.01659, 0.85143, 0.87458]))  # where seed 39 has it
+    motion = world.skills["goto"].motion
+    motion.hold(world, 5)
+    for step in [("goto", "trash_can"), ("rotate", "right_90"), ("move", "backward"), ("goto", "cereal")]:
+        world.execute([step])
+    p0 = st_pos(world, "cereal").copy()
+    r = world.execute([("pickup", "cereal")])[0]
+    assert r.status == "TargetOutOfRange" and "short of the cereal" in r.message, (r.status, r.message)
+    assert world.held is None and motion._grip < 0 and not world.d.eq_active.any()
+    lp, _ = motion._ctx(world)["carry"]
+    bp, bR = motion._base_frame(world)
+    assert np.linalg.norm(motion._grip_pose(world)[0] - (bp + bR @ lp)) < 0.05  # tucked again
+    assert np.linalg.norm(st_pos(world, "cereal") - p0) < 0.01
+    world.reset(world.spec_path)
+
+
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
     """The side grip of a deep object is moved towards the hand (at most ``side_depth`` of it behind
     the grip); the footed cup is taken across its foot, so that shift closed the fingers 5 cm in front

@@ -99,10 +99,14 @@ physics:
     approach_speed: 0.15  # m/s descending and probing
     handle_tolerance: 0.006  # m: a reach to a drawer's knob that ends farther off is finished by the OSC
     depth: 0.03           # m below the object's top where the fingers close
+    depth_of: {cereal: 0.012}  # ... for these: the cereal's 3 cm sides, gripped 3 cm deep, met the finger
+                          # links above the pads first, the pads 3.7 cm apart on it, and it slipped (seed 62)
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
     max_width: 0.072      # m: widest side the open fingers (0.08) go around
     width_slack: 0.025    # m: a side this much wider than the narrowest is taken where the hand clears its neighbours
     min_opening: 0.004    # m: fingers closer than this have missed (nothing between them)
+    stop_short: 0.08      # m: a hand this far from the grasp point when it stops is not closed (TargetOutOfRange):
+                          # under a shelf's board it stalled 0.22 m short and closed on nothing (seed 39)
     close_steps: 12       # control steps closing / opening the gripper
     squeeze: 0.015        # m past the closed stop the closing fingers are driven to (grip force)
     front_entry: [shelf, cabinet, fridge]  # objects under an overhang: the hand comes in from the front
