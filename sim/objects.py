@@ -103,7 +103,7 @@ def _procedural(symbol: str, name: str, dims: dict[str, Any], scale: float) -> P
     bottom = None  # the body frame's height above the object's lowest point: half the height unless set
     if symbol in ("mug", "bowl", "plate"):  # a plate: a shallow bowl, whose low rim a gripper pinches
         r, h, t = d["r"], d["h"], d["t"]
-        # a plate is plastic (0.07 kg): held at its rim by two pads, a 0.16 kg one tipped out of them
+        # a plate is plastic (0.09 kg): held at its rim, one of 0.16 kg (a 2 cm rim) tipped out of the pads (seed 50)
         floor = 'density="400"' if symbol == "plate" else ""
         parts = _ring(x, r, h, t, 0.0, rgba) + [x.cyl((0, 0, -h / 2 + t / 2), r - t, t / 2, rgba, "base", floor)]
         if symbol == "mug":
