@@ -1439,7 +1439,10 @@ class PhysicsMotion(Motion):
             except StoppedShort:  # the arm is out (over or under a board): back to the carry pose first
                 self._back_out(world, self._entry_point, self._grip_pose(world)[1])
                 self.go_carry(world, home)
-                raise
+                if not k:
+                    raise
+                # a retry that stops short: the first try's slip moved the object or left the arm stuck
+                raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)") from None
             except Failure:
                 if not k:
                     raise
