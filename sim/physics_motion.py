@@ -1436,20 +1436,17 @@ class PhysicsMotion(Motion):
         for k in range(attempts):
             try:
                 R, joint = self._grasp_once(world, obj, body)
-            except StoppedShort:  # the arm is out (over or under a board): back to the carry pose first
+            except Failure as f:
+                # a first try's plan failed before the arm moved: its status as it is; a hand that
+                # stopped short is out (over or under a board) and backs out to the carry pose first
+                if not k and not isinstance(f, StoppedShort):
+                    raise
                 self._back_out(world, self._entry_point, self._grip_pose(world)[1])
                 self.go_carry(world, home)
                 if not k:
                     raise
-                # a retry that stops short: the first try's slip moved the object or left the arm stuck
-                raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)") from None
-            except Failure:
-                if not k:
-                    raise
-                # the retry cannot be planned from here (the slip moved it, or the arm is where the
-                # first try left it): back to the carry pose and report the slip
-                self._back_out(world, self._entry_point, self._grip_pose(world)[1])
-                self.go_carry(world, home)
+                # the retry cannot be planned or stopped short (the slip moved it, or the arm is where
+                # the first try left it): report the slip
                 raise Failure("ObjectNotPickedUp", f"the grasp of the {obj} {SLIPPED} (no two-finger hold)") from None
             if joint is not None:
                 break
