@@ -63,6 +63,19 @@ def layout(tmp_path, seed: int, slots: dict, objects: str = "{id: mug, on: table
     return path
 
 
+def bench_scene(world, tmp_path, seed: int, slots: dict, obj: str, on: str, pose, steps, powered: bool = True):
+    """Reset ``world`` to bench_physics seed ``seed``'s layout with only ``obj`` (on ``on``, at ``pose``,
+    where the seed has it), and run the episode's ``steps`` before the one under test (their statuses
+    as they come: a refused move is part of how the base arrives). Returns the physics motion."""
+    world.reset(layout(tmp_path, seed, slots, objects=f"{{id: {obj}, on: {on}}}", powered=powered))
+    world.set_object_pose(obj, np.array(pose))
+    motion = world.skills["goto"].motion
+    motion.hold(world, 5)
+    for step in steps:
+        world.execute([step])
+    return motion
+
+
 def test_physics_is_selected_and_steps_the_controllers(world):
     from sim.physics_motion import PhysicsMotion
 
@@ -257,13 +270,9 @@ def test_a_carton_taken_from_the_side_is_set_down_standing_on_the_table(world, t
     surface as into a container: joint paths down until it touches, out back along the approach."""
     slots = dict(table=6, counter=7, shelf=10, cabinet=0, drawer=1, microwave=8, fridge=4, sink=5)
     slots.update(time_machine=3, color_changer=2, fuse_box=9, trash_can=15, lamp=13)
-    world.reset(layout(tmp_path, 25, slots, objects="{id: milk, on: shelf}", powered=False))
-    world.set_object_pose("milk", np.array([-1.83506, 0.0000751, 0.86075]))  # where seed 25 has it
-    motion = world.skills["goto"].motion
-    motion.hold(world, 5)
     # the episode's own steps, so that the base comes to the table as it did (its move is refused)
-    for step in [("goto", "microwave"), ("rotate", "left_90"), ("move", "backward")]:
-        world.execute([step])
+    steps = [("goto", "microwave"), ("rotate", "left_90"), ("move", "backward")]
+    motion = bench_scene(world, tmp_path, 25, slots, "milk", "shelf", [-1.83506, 0.0000751, 0.86075], steps, False)
     do(world, ("goto", "milk"), ("pickup", "milk"))
     assert motion.grasp_kind == "side"
     do(world, ("goto", "table"), ("place", "table"))
@@ -278,12 +287,8 @@ def test_a_cereal_box_is_pinched_by_the_pads_near_its_top(world, tmp_path):
     Gripped ``grasp.depth_of.cereal`` (1.2 cm) below its top, only the pads meet it."""
     slots = dict(table=3, counter=11, shelf=2, cabinet=0, drawer=6, microwave=10, fridge=4, sink=1)
     slots.update(time_machine=7, color_changer=8, fuse_box=14, trash_can=13, lamp=9)
-    world.reset(layout(tmp_path, 62, slots, objects="{id: cereal, on: table}"))
-    world.set_object_pose("cereal", np.array([-1.3842, -1.73477, 0.82458]))  # where seed 62 has it
-    motion = world.skills["goto"].motion
-    motion.hold(world, 5)
-    for step in [("goto", "fridge"), ("rotate", "right_90"), ("move", "backward")]:
-        world.execute([step])
+    steps = [("goto", "fridge"), ("rotate", "right_90"), ("move", "backward")]
+    motion = bench_scene(world, tmp_path, 62, slots, "cereal", "table", [-1.3842, -1.73477, 0.82458], steps)
     body = world.env.movable_body_ids["cereal"]
     do(world, ("goto", "cereal"), ("pickup", "cereal"))
     assert world.held == "cereal" and all(motion._pad_contacts(world, {body}))
@@ -298,12 +303,8 @@ def test_a_hand_that_stops_short_under_a_shelf_board_is_target_out_of_range(worl
     pose, the cereal where it stood."""
     slots = dict(table=5, counter=4, shelf=6, cabinet=8, drawer=3, microwave=11, fridge=9, sink=7)
     slots.update(time_machine=10, color_changer=0, fuse_box=2, trash_can=1, lamp=15)
-    world.reset(layout(tmp_path, 39, slots, objects="{id: cereal, on: shelf}"))
-    world.set_object_pose("cereal", np.array([2.01659, 0.85143, 0.87458]))  # where seed 39 has it
-    motion = world.skills["goto"].motion
-    motion.hold(world, 5)
-    for step in [("goto", "trash_can"), ("rotate", "right_90"), ("move", "backward"), ("goto", "cereal")]:
-        world.execute([step])
+    steps = [("goto", "trash_can"), ("rotate", "right_90"), ("move", "backward"), ("goto", "cereal")]
+    motion = bench_scene(world, tmp_path, 39, slots, "cereal", "shelf", [2.01659, 0.85143, 0.87458], steps)
     p0 = st_pos(world, "cereal").copy()
     r = world.execute([("pickup", "cereal")])[0]
     assert r.status == "TargetOutOfRange" and "short of the cereal" in r.message, (r.status, r.message)
