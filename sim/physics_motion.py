@@ -520,6 +520,17 @@ class PhysicsMotion(Motion):
         ctx["robot_bodies"] = {
             b for b in range(m.nbody) if m.body(b).name.startswith(("robot0_", "gripper0_", "mobilebase0"))
         }
+        fixture_roots = set(world.env.fixture_body_ids.values())
+        ctx["fixture_boxes"] = np.array(
+            [
+                g
+                for g in range(m.ngeom)
+                if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+                and m.geom_contype[g] + m.geom_conaffinity[g] > 0
+                and self._root_in(m, int(m.geom_bodyid[g]), fixture_roots)
+            ],
+            dtype=int,
+        )
         ctx["carry"] = self._carry_pose(world)
         ctx["arm_dadr"] = np.array([m.jnt_dofadr[m.joint(f"robot0_joint{i}").id] for i in range(1, 8)])
         ctx["arm_act"] = np.array([m.actuator(f"robot0_torq_j{i}").id for i in range(1, 8)])
@@ -1317,13 +1328,27 @@ class PhysicsMotion(Motion):
         v = np.cross(np.array([0.0, 0.0, 1.0]), u)
         grid = [a * u * gc["hand_half"] + b * v * 0.04 for a in (-1, -0.5, 0, 0.5, 1) for b in (-1, 0, 1)]
         tips = [t * u * gc["finger_reach"] + w * v * 0.02 for t in (1, -1) for w in (-1, 0, 1)]
-        for off in [*grid, *tips] if fingers else (u * gc["hand_half"], -u * gc["hand_half"], v * 0.04, -v * 0.04):
+        offsets = [*grid, *tips] if fingers else [u * gc["hand_half"], -u * gc["hand_half"], v * 0.04, -v * 0.04]
+        for off in offsets:
             start = np.array(point, dtype=float) + off
             start[2] = point[2] + gc["hand_height"]
             z = self._surface_z(world, start, False, body)
             if z is not None and z >= point[2] + gc["hand_clearance"]:
                 return False
-        return True
+        # ... nor inside a fixture's panel there: a ray that starts in a wall taller than the hand (a
+        # shelf's back, a can 7.5 cm in front of it) finds no surface, and the hand met the panel (seed 60)
+        heights = np.linspace(gc["hand_clearance"], gc["hand_height"], 4)
+        pts = np.array([[*(np.asarray(point, dtype=float) + off)[:2], point[2] + h] for off in offsets for h in heights])
+        return not self._in_fixture_box(world, pts)
+
+    def _in_fixture_box(self, world: World, pts: np.ndarray) -> bool:
+        """Whether any of the points (world, one a row) lies inside a fixture's collision box."""
+        m, d = world.m, world.d
+        for g in self._ctx(world)["fixture_boxes"]:
+            local = (pts - d.geom_xpos[g]) @ d.geom_xmat[g].reshape(3, 3)
+            if np.any(np.all(np.abs(local) < m.geom_size[g], axis=1)):
+                return True
+        return False
 
     def _front_entry(self, world: World, obj: str, point: np.ndarray) -> np.ndarray | None:
         """For an object under an overhang (a shelf level; inside a cabinet or fridge: ``grasp.front_entry``):

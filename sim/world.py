@@ -19,12 +19,13 @@ tucked out of the head camera's view; ``settle`` then runs physics with the robo
 In ``physics`` fidelity (:mod:`sim.physics_motion`) the robot's own controllers drive the base,
 torso, arm and gripper through physics instead, and ``settle`` is control steps holding still.
 
-The compiled robosuite env is cached per (fixtures, pool), so ``World(...)`` and
+The compiled robosuite env is cached per (scene config, pool), so ``World(...)`` and
 ``reset(seed)`` after the first build only re-place things (milliseconds, not the ~8 s build).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable, Iterable
@@ -87,7 +88,9 @@ def _get_env(cfg: dict[str, Any], pool: dict[str, int]):
     import sim.env  # noqa: F401  (registers BeastKitchen)
     from sim.env import BeastKitchen
 
-    key = (tuple(cfg["fixtures"]), tuple(sorted(pool.items())))
+    # the whole config, not only the fixtures' names: a World with other dimensions (a taller shelf)
+    # in the same process was given the env compiled from the first config
+    key = (json.dumps(cfg, sort_keys=True, default=str), tuple(sorted(pool.items())))
     if key not in _ENVS:
         env = BeastKitchen(robots="PandaOmron", pool=pool, scene_config=cfg)
         env.reset()

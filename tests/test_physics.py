@@ -45,6 +45,22 @@ def world(tmp_path_factory):
     return w
 
 
+@pytest.fixture(scope="module")
+def low_shelf(tmp_path_factory):
+    """The kitchen with the shelf's top board 0.37 m over its middle one (``fixtures.shelf.height``
+    1.2, the default before session 22): too low for a hand pointing down, so the side grasp, the
+    front entry and the stop-short check are what take things from it."""
+    from sim.scene import load_scene_config, override_config
+    from sim.world import World
+
+    path = tmp_path_factory.mktemp("low_shelf") / "kitchen.yaml"
+    path.write_text(SCENE)
+    cfg = override_config(load_scene_config(), ["fixtures.shelf.height=1.2"])
+    w = World(path, fidelity="physics", camera_size=32, config=cfg)
+    w.spec_path = path
+    return w
+
+
 def do(world, *plan):
     out = world.execute(list(plan))
     assert all(r.success for r in out), [(r.action, r.target, r.status, r.message) for r in out]
@@ -230,11 +246,12 @@ def test_an_episode_after_a_reset_runs_step_for_step_as_one_before_it(world):
     assert np.array_equal(episode(), first)
 
 
-def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
-    """On the shelf's middle level the top board is 0.26 m over the cup's grasp point; a hand pointing
+def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(low_shelf):
+    """On the low shelf's middle level the top board is 0.26 m over the cup's grasp point; a hand pointing
     down has link 6 about 0.3 m above the grip and met the board in front of the shelf. The hand
     comes in level instead, fingers across the cup's foot, and carries it out, level: the carry posture
     (hand pointing down) would lay it on its side, and it would be put down lying."""
+    world = low_shelf
     from sim.scene import SceneSpec
 
     spec = SceneSpec.load(world.spec_path)
@@ -263,11 +280,54 @@ def test_a_cup_under_the_shelf_top_board_is_taken_from_the_side(world):
     assert stood @ axis() > math.cos(math.radians(10))  # put down standing, not lying
 
 
-def test_a_carton_taken_from_the_side_is_set_down_standing_on_the_table(world, tmp_path):
+def test_a_mug_on_the_shelf_is_pinched_at_its_wall_from_above(world):
+    """bench_physics seed 59: under the 1.2 m shelf's top board link 5 met the board and the mug (a ring,
+    never taken from the side) slipped twice. With the top board 0.67 m over the middle one the hand
+    comes down on the wall as on the counter, and the mug is carried off and set on the table."""
+    from sim.scene import SceneSpec
+
+    spec = SceneSpec.load(world.spec_path)
+    for o in spec.objects:
+        if o.id == "mug":
+            o.on, o.xy = "shelf", None
+    world.reset(spec)
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "mug"), ("pickup", "mug"))
+    assert world.held == "mug" and motion.grasp_kind == "top"
+    assert st.object_pos(world, "mug")[2] > 1.0  # lifted off the shelf to the carry pose
+    do(world, ("goto", "table"), ("place", "table"))
+    assert world.held is None and ("on", "mug", "table") in world.predicates()
+    world.reset(world.spec_path)
+
+
+def test_a_hand_is_not_clear_where_it_would_be_inside_a_panel(world):
+    """bench_physics seed 60: a can 7.5 cm in front of the shelf's back panel, its fingers closing
+    towards the panel: the rays down from 0.3 m over the grip start inside the 1.5 m panel and find no
+    surface, and the hand came down onto the panel's edge (stopped 8 cm short). A hand end inside a
+    fixture's box is not clear, and the grasp closes along a line that keeps the hand off the panel."""
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    reg = st.fixture_region(world, "shelf")
+    inward, across = motion._inward(reg)
+    p = reg.to_world([-0.076, 0.0, 0.0])
+    p[2] = reg.bottom_z + 0.05
+    world.set_object_pose("bread", p)
+    motion.hold(world, 5)
+    body = world.env.movable_body_ids["bread"]
+    point = st.object_pos(world, "bread")
+    assert not motion._hand_clear(world, point, inward, body, fingers=True)  # an end in the back panel
+    assert motion._hand_clear(world, point, across, body, fingers=True)
+    _, u = motion._grasp_target(world, "bread")
+    assert abs(float(u @ inward)) < 0.75, u  # not towards the panel
+    world.reset(world.spec_path)
+
+
+def test_a_carton_taken_from_the_side_is_set_down_standing_on_the_table(low_shelf, tmp_path):
     """bench_physics seed 25: the milk, taken level from the shelf, was lowered onto the table by
     the OSC, which stalled the level hand 4 cm over it; let go there, the carton fell over ("came to
     rest 0.11 m beside and -0.07 m above the spot"). A level-held object is now set down on an open
     surface as into a container: joint paths down until it touches, out back along the approach."""
+    world = low_shelf
     slots = dict(table=6, counter=7, shelf=10, cabinet=0, drawer=1, microwave=8, fridge=4, sink=5)
     slots.update(time_machine=3, color_changer=2, fuse_box=9, trash_can=15, lamp=13)
     # the episode's own steps, so that the base comes to the table as it did (its move is refused)
@@ -296,11 +356,12 @@ def test_a_cereal_box_is_pinched_by_the_pads_near_its_top(world, tmp_path):
     world.reset(world.spec_path)
 
 
-def test_a_hand_that_stops_short_under_a_shelf_board_is_target_out_of_range(world, tmp_path):
+def test_a_hand_that_stops_short_under_a_shelf_board_is_target_out_of_range(low_shelf, tmp_path):
     """bench_physics seed 39: the hand, going in under the shelf's board to the cereal at its back,
     stalled 0.22 m short and closed on nothing ("the grasp of the cereal slipped"). It is not closed
     there: TargetOutOfRange (the agent's recovery drives closer and retries), the arm back at the carry
     pose, the cereal where it stood."""
+    world = low_shelf
     slots = dict(table=5, counter=4, shelf=6, cabinet=8, drawer=3, microwave=11, fridge=9, sink=7)
     slots.update(time_machine=10, color_changer=0, fuse_box=2, trash_can=1, lamp=15)
     steps = [("goto", "trash_can"), ("rotate", "right_90"), ("move", "backward"), ("goto", "cereal")]

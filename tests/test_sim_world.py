@@ -289,6 +289,22 @@ def test_scene_config_overrides_are_checked():
         assert "\n" not in str(e.value)
 
 
+def test_a_world_with_other_fixture_dimensions_gets_its_own_model(world):
+    """The compiled env is cached; a World whose config gives the shelf another height, built in the
+    same process as one with the default, was handed the default's model (the cache was keyed by the
+    fixtures' names only), so ``--set fixtures.shelf.height=...`` changed nothing."""
+    from sim.scene import load_scene_config, override_config
+    from sim.world import World
+
+    def top_board(w) -> float:
+        g = w.m.geom("shelf_body_top").id
+        return float(w.d.geom_xpos[g][2] + w.m.geom_size[g][2])
+
+    low = World(world.spec_path, config=override_config(load_scene_config(), ["fixtures.shelf.height=1.2"]))
+    assert abs(top_board(low) - 1.2) < 1e-6
+    assert abs(top_board(world) - load_scene_config()["fixtures"]["shelf"]["height"]) < 1e-6
+
+
 def test_spec_round_trips(tmp_path):
     spec = sample_scene(3)
     for name in ("s.yaml", "s.json"):

@@ -201,7 +201,9 @@ slots:
 fixtures:
   table: {width: 0.9, depth: 0.6, height: 0.75, wall: 0.04, surface_height: 0.2}
   counter: {width: 0.9, depth: 0.6, height: 0.9, surface_height: 0.2}
-  shelf: {width: 0.8, depth: 0.35, height: 1.2, wall: 0.03, shelf_height: 0.8, surface_height: 0.2}
+  # the top board 0.67 m over the middle one: at 1.2 m (0.37 m between the boards) a hand pointing down
+  # had link 6 in the top board, and 8 of bench_physics' 9 pickup failures in 100 scenes were on the shelf
+  shelf: {width: 0.8, depth: 0.35, height: 1.5, wall: 0.03, shelf_height: 0.8, surface_height: 0.2}
   cabinet: {width: 0.6, depth: 0.5, height: 0.8, wall: 0.03, base_height: 0.4, open_angle: 1.6, door_damping: 2.0}
   drawer: {width: 0.6, depth: 0.5, height: 0.8, wall: 0.02, drawer_height: 0.18, travel: 0.32}
   microwave: {width: 0.42, depth: 0.4, height: 0.28, wall: 0.02, base_height: 0.8, panel: 0.14,
