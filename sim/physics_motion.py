@@ -1338,7 +1338,9 @@ class PhysicsMotion(Motion):
         # ... nor inside a fixture's panel there: a ray that starts in a wall taller than the hand (a
         # shelf's back, a can 7.5 cm in front of it) finds no surface, and the hand met the panel (seed 60)
         heights = np.linspace(gc["hand_clearance"], gc["hand_height"], 4)
-        pts = np.array([[*(np.asarray(point, dtype=float) + off)[:2], point[2] + h] for off in offsets for h in heights])
+        pts = np.array(
+            [[*(np.asarray(point, dtype=float) + off)[:2], point[2] + h] for off in offsets for h in heights]
+        )
         return not self._in_fixture_box(world, pts)
 
     def _in_fixture_box(self, world: World, pts: np.ndarray) -> bool:
