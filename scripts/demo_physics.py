@@ -7,7 +7,8 @@ A frame is rendered every ``--every`` control steps (a free camera following the
 default, beside the robot's head camera). The mission runs action by action and stops at the first
 that does not succeed (as ``World.execute`` would); the log lists each action's status and the
 final predicates, so the video shows as much of the mission as works. Writes ``demo.mp4`` (GIF
-without an ffmpeg plugin) and ``log.txt`` under ``--out``.
+without an ffmpeg plugin) and ``log.txt`` under ``--out``; exits 1 (after writing both) when an
+action failed, naming it.
 """
 
 from __future__ import annotations
@@ -90,6 +91,7 @@ def main() -> None:
     motion.observer = observer
     frame(world)
     lines = []
+    failed = None
     for action, target in PLAN:
         s0 = motion.steps
         r = world.execute([(action, target)])[0]
@@ -98,6 +100,7 @@ def main() -> None:
         )
         print(lines[-1], flush=True)
         if not r.success:
+            failed = f"{action} {target}: {r.status} ({r.message})"
             break
     motion.observer = None
     for _ in range(8):
@@ -115,6 +118,8 @@ def main() -> None:
         imageio.mimsave(path, frames, duration=0.1)
     renderer.close()
     print(f"{len(frames)} frames -> {path}")
+    if failed:
+        sys.exit(f"the mission stopped at {failed}; {path} shows it up to there")
 
 
 if __name__ == "__main__":
