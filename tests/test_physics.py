@@ -34,15 +34,22 @@ objects:
 """
 
 
-@pytest.fixture(scope="module")
-def world(tmp_path_factory):
+def kitchen(tmp_path_factory, overrides: tuple[str, ...] = ()):
+    """A physics World of SCENE (its spec file kept as ``spec_path``), with scene config ``overrides``."""
+    from sim.scene import load_scene_config, override_config
     from sim.world import World
 
     path = tmp_path_factory.mktemp("scene") / "kitchen.yaml"
     path.write_text(SCENE)
-    w = World(path, fidelity="physics", camera_size=32)
+    cfg = override_config(load_scene_config(), list(overrides)) if overrides else None
+    w = World(path, fidelity="physics", camera_size=32, config=cfg)
     w.spec_path = path
     return w
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory):
+    return kitchen(tmp_path_factory)
 
 
 @pytest.fixture(scope="module")
@@ -50,15 +57,7 @@ def low_shelf(tmp_path_factory):
     """The kitchen with the shelf's top board 0.37 m over its middle one (``fixtures.shelf.height``
     1.2, the default before session 22): too low for a hand pointing down, so the side grasp, the
     front entry and the stop-short check are what take things from it."""
-    from sim.scene import load_scene_config, override_config
-    from sim.world import World
-
-    path = tmp_path_factory.mktemp("low_shelf") / "kitchen.yaml"
-    path.write_text(SCENE)
-    cfg = override_config(load_scene_config(), ["fixtures.shelf.height=1.2"])
-    w = World(path, fidelity="physics", camera_size=32, config=cfg)
-    w.spec_path = path
-    return w
+    return kitchen(tmp_path_factory, ("fixtures.shelf.height=1.2",))
 
 
 def do(world, *plan):

@@ -292,7 +292,7 @@ def test_scene_config_overrides_are_checked():
 def test_a_world_with_other_fixture_dimensions_gets_its_own_model(world):
     """The compiled env is cached; a World whose config gives the shelf another height, built in the
     same process as one with the default, was handed the default's model (the cache was keyed by the
-    fixtures' names only), so ``--set fixtures.shelf.height=...`` changed nothing."""
+    fixtures' names only): the low-shelf tests of test_physics.py ran on the 1.5 m shelf."""
     from sim.scene import load_scene_config, override_config
     from sim.world import World
 
