@@ -1,6 +1,6 @@
 """Physics-fidelity skills over seeded scenes: success, failure modes, wall time, control steps, ratio to fast.
 
-    python benchmarks/bench_physics.py [--scenes 10] [--first-seed 0] [--out RUN.jsonl]
+    python benchmarks/bench_physics.py [--scenes 10] [--first-seed 0 | --seeds S ...] [--out RUN.jsonl]
     python benchmarks/bench_physics.py --table RUN_A.jsonl RUN_B.jsonl ...
     python benchmarks/bench_physics.py --table NEW.jsonl ... --against OLD.jsonl ...
 
@@ -261,6 +261,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", type=int, default=10)
     ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument(
+        "--seeds", type=int, nargs="+", metavar="SEED", help="run these seeds instead (--scenes, --first-seed ignored)"
+    )
     ap.add_argument("--out", help="append one JSON line per scene here; scenes already in it are skipped")
     ap.add_argument("--table", nargs="+", metavar="RUN.jsonl", help="print the table from --out files and exit")
     ap.add_argument(
@@ -289,11 +292,12 @@ def main() -> None:
         return
     cfg = scene_config(ap, args)
     done = {r["seed"]: r for r in read_records([args.out])} if args.out and Path(args.out).is_file() else {}
-    seeds = [s for s in range(args.first_seed, args.first_seed + args.scenes) if s not in done]
+    wanted = args.seeds or list(range(args.first_seed, args.first_seed + args.scenes))
+    seeds = [s for s in wanted if s not in done]
     t0 = time.perf_counter()
-    phys = World(args.first_seed, fidelity="physics", config=cfg)
-    fast = World(args.first_seed, fidelity="fast", config=cfg)
-    records = [done[s] for s in range(args.first_seed, args.first_seed + args.scenes) if s in done]
+    phys = World(wanted[0], fidelity="physics", config=cfg)
+    fast = World(wanted[0], fidelity="fast", config=cfg)
+    records = [done[s] for s in wanted if s in done]
     for seed in seeds:
         phys.reset(seed)
         log: list = []

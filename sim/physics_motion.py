@@ -1787,10 +1787,13 @@ class PhysicsMotion(Motion):
                 return False
             point = self._side_point(world, obj, inward, u, width=False)  # as it stands now, not turned
             off, axis = st.object_pos(world, obj) - point, self._side_axis(world, inward)
-        if regrasp is not None or (self._level_hold(world) and self._entry(world, pos) is not None):
+        if regrasp is not None:
             # in level, as _set_in_level goes: from one base pose, the hand level (the entry in front
             # is checked there)
             return self._level_roll(world, [pos - off + np.array([0.0, 0.0, lift])], axis) is not None
+        if self._level_hold(world):  # held from the side: planned as _set_in_level goes, on a surface too
+            way = self._level_way(world, obj, pos, self._entry(world, pos))
+            return self._level_roll(world, [way["above"]], way["axis"], also=[way["e"]]) is not None
         q0 = d.qpos.copy()
         r = world.arm.solve(pos - off + np.array([0.0, 0.0, lift]), axis, roll=roll_range(world))
         d.qpos[:] = q0
@@ -1798,12 +1801,11 @@ class PhysicsMotion(Motion):
         return r.ok(world.arm.tolerance)
 
     def spot_preference(self, world: World) -> np.ndarray | None:
-        """A thing held from above goes down nearest ``place.prefer_ahead`` straight in front of the
-        base: a can set down in a counter's far corner (0.79 m out) slipped on the re-pickup three
-        times in a row. One held from the side keeps the centre-then-random spots: there, 0.68 m
-        ahead, the OSC did not get the level hand down (it stopped 12 cm high)."""
-        if self._level_hold(world):
-            return None
+        """A thing goes down nearest ``place.prefer_ahead`` straight in front of the base: a can set
+        down in a counter's far corner (0.79 m out) slipped on the re-pickup three times in a row. So
+        does one held from the side since it goes down along joint paths (``_set_in_level``; the OSC
+        did not get the level hand down 0.68 m ahead): at random, the bread heated in
+        scripts/demo_physics.py was to go 0.98 m out on the table, the level reach 3 cm short."""
         x, y, yaw = world.base_pose()
         ahead = float(self.pc(world)["place"]["prefer_ahead"])
         return np.array([x + ahead * math.cos(yaw), y + ahead * math.sin(yaw)])
@@ -1911,27 +1913,24 @@ class PhysicsMotion(Motion):
         level = np.asarray(world.cfg["robot"]["arm_level_qpos"], dtype=float)
         home = np.array(world.base_pose()[:2])
         body = world.env.movable_body_ids[obj]
-        g, Rg = self._grip_pose(world)
-        Rc = _upright(world.d.xmat[body].reshape(3, 3)[:, 2])
-        axis, u = Rc @ Rg[:, 2], Rc @ Rg[:, 0]
-        off = Rc @ self._offset(world, obj)
-        goal = pos - off
-        above = goal + np.array([0.0, 0.0, pc["lift"]])
-        flat = np.array([axis[0], axis[1], 0.0]) / max(float(np.linalg.norm(axis[:2])), 1e-9)
-        if entry is None:
-            e, leave = above, above - flat * pc["side_back"]
-        else:
-            # the entry is for the grip: held from the side the object reaches ahead of it (a mug by its
-            # handle, 9 cm: its far side met the microwave's front on the way down)
-            ahead = max(0.0, float(np.max((self._corners(world, obj) - g) @ flat)))
-            out = pc["entry_out"] - pc["level_entry_out"]  # nearer the opening: the hand is level only near it
-            e = entry - off - flat * (ahead - out) + np.array([0.0, 0.0, pc["lift"]])
-            leave = e
-        roll = self._level_roll(world, [above], axis, also=[e])
-        if roll is None:
-            raise Failure("TargetOutOfRange", f"the arm cannot hold the {obj} level at the spot from where it stands")
-        self._roll_base(world, roll)  # stand where the hand is level all the way in, and stay there
-        self._plan(world, above, axis, f"the spot for {obj}", roll=False, fingers=u, seed=level)
+        g, _ = self._grip_pose(world)
+        way = self._level_way(world, obj, pos, entry)
+        axis, u, goal, above, e, leave = (way[k] for k in ("axis", "u", "goal", "above", "e", "leave"))
+        for attempt in range(2):
+            roll = self._level_roll(world, [above], axis, also=[e])
+            if roll is None:
+                raise Failure(
+                    "TargetOutOfRange", f"the arm cannot hold the {obj} level at the spot from where it stands"
+                )
+            self._roll_base(world, roll)  # stand where the hand is level all the way in, and stay there
+            try:
+                self._plan(world, above, axis, f"the spot for {obj}", roll=False, fingers=u, seed=level)
+                break
+            except Failure:
+                # the base stops within its tolerance of the roll (13 of 60 mm short to the table's
+                # far half: the reach was then 3 cm short): once more from where it stands
+                if attempt or abs(roll) <= 0.01:
+                    raise
 
         def reach(point: np.ndarray, label: str, **kw: Any) -> None:  # the base stays (as can_release plans)
             self._joint_reach(world, point, axis, label, roll=False, fingers=u, seed=level, **kw)
@@ -1960,6 +1959,31 @@ class PhysicsMotion(Motion):
             reach(leg, f"out of the spot for {obj}")
         self.go_carry(world, home)
         self.hold(world, pc["rest_steps"])
+
+    def _level_way(self, world: World, obj: str, pos: np.ndarray, entry: np.ndarray | None) -> dict[str, np.ndarray]:
+        """The way of a level-held ``obj`` onto ``pos`` (``_set_in_level``; ``can_release`` plans the
+        same): the hand's ``axis`` and finger direction ``u`` that stand the object upright (the level
+        carry tilts it back by the side grasp's pitch), the grip's ``goal`` and ``above`` it, its way in
+        ``e`` (in front of the opening; ``above`` on an open surface) and ``leave`` out."""
+        pc = self.pc(world)["place"]
+        body = world.env.movable_body_ids[obj]
+        g, Rg = self._grip_pose(world)
+        Rc = _upright(world.d.xmat[body].reshape(3, 3)[:, 2])
+        axis, u = Rc @ Rg[:, 2], Rc @ Rg[:, 0]
+        off = Rc @ self._offset(world, obj)
+        goal = pos - off
+        above = goal + np.array([0.0, 0.0, pc["lift"]])
+        flat = np.array([axis[0], axis[1], 0.0]) / max(float(np.linalg.norm(axis[:2])), 1e-9)
+        if entry is None:
+            e, leave = above, above - flat * pc["side_back"]
+        else:
+            # the entry is for the grip: held from the side the object reaches ahead of it (a mug by its
+            # handle, 9 cm: its far side met the microwave's front on the way down)
+            ahead = max(0.0, float(np.max((self._corners(world, obj) - g) @ flat)))
+            out = pc["entry_out"] - pc["level_entry_out"]  # nearer the opening: the hand is level only near it
+            e = entry - off - flat * (ahead - out) + np.array([0.0, 0.0, pc["lift"]])
+            leave = e
+        return {"axis": axis, "u": u, "goal": goal, "above": above, "e": e, "leave": leave}
 
     def _level_roll(
         self, world: World, points: list[np.ndarray], axis: np.ndarray, also: list[np.ndarray] = ()
@@ -2376,6 +2400,11 @@ class PhysicsMotion(Motion):
         if value != final:  # pushed part of the way: the rest carried, from the pose for the angle now
             self.actuate(world, joint, final, site, pushed=True)
             return
+        if arm_only and swing:
+            # from the stance the arm worked at back where it started (or as near as the leaf leaves
+            # room), as a carried door's base goes back: the microwave opened from a stance turned 30
+            # degrees off its front, and the side grasp of the bread inside from there slipped
+            self._go(world, free_near(world, home))
         self._check_joint(world, joint, start, value)
 
     def _stance(

@@ -152,8 +152,10 @@ physics:
     pass_edge: 0.5        # m past an open leaf's free edge the base goes along it, heading kept, before rounding it
     stop_past: 0.6        # of a door's or drawer's travel: opening, the base carried along stops where it would
                           # meet a neighbour once the part is this far open (a wall stops it anywhere)
-    arm_only: [fuse_box]  # doors the arm opens alone from a stance clear of the leaf's sweep (a wall box's
-                          # small door: carried, the base met the wall or a neighbour and it stopped near 1 rad)
+    arm_only: [fuse_box, microwave]  # doors the arm opens alone from a stance clear of the leaf's sweep (small
+                          # doors: carried, the base met the wall or a neighbour and stopped near 1 rad: the
+                          # fuse box's; the microwave's at 0.96 of 1.6 rad by a table beside it, and the base
+                          # coming back with the bread pushed the leaf shut). The base then goes back
     push_lead: 0.02       # m the closed fingertips lead an arm-only door's handle along its arc, pushing it shut
     reach_stance: 0.45    # m: the lever (the base stands while the arm throws it) is taken from the nearest
                           # pose this far from the approach pose that is clear of leaves and reaches it
