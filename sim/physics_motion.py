@@ -1927,8 +1927,10 @@ class PhysicsMotion(Motion):
                 self._plan(world, above, axis, f"the spot for {obj}", roll=False, fingers=u, seed=level)
                 break
             except Failure:
-                # the base stops within its tolerance of the roll (13 of 60 mm short to the table's
-                # far half: the reach was then 3 cm short): once more from where it stands
+                # the base stops within its tolerance of the roll (the demo's bread, 0.98 m out on the
+                # table: it rolled 47 of 60 mm and the reach was 3 cm short): once more from where it
+                # stands (there the second roll was 1 cm, too small to drive; the spot ahead is what
+                # took it down)
                 if attempt or abs(roll) <= 0.01:
                     raise
 

@@ -525,6 +525,34 @@ def test_bread_held_from_above_is_regrasped_on_the_microwave_and_put_in_level(wo
     assert stood @ world.d.xmat[body].reshape(3, 3)[:, 2] > math.cos(math.radians(15))  # as it stood
 
 
+def test_the_microwave_is_opened_all_the_way_and_the_heated_bread_comes_out_onto_the_table(world):
+    """scripts/demo_physics.py's mission. Carried open, the microwave's door stopped at 0.96 of 1.6 rad
+    (the base would have met the table beside it), and the base coming back with the bread pushed the
+    leaf shut ("place microwave: the microwave is closed"). The arm now opens it alone, all the way,
+    and the base goes back where it stood. Out again from the side, the bread is set down level on
+    the table in front of the robot (at random 0.98 m out, the level reach was 3 cm short)."""
+    world.reset(world.spec_path)
+    hinge = world.d.joint(world.env.fixtures["microwave"].name_of("door_hinge"))
+    full = float(world.cfg["fixtures"]["microwave"]["open_angle"])
+    do(world, ("goto", "microwave"))
+    home = np.array(world.base_pose())
+    do(world, ("open", "microwave"))
+    assert abs(float(hinge.qpos[0])) > 0.9 * full
+    assert np.linalg.norm(np.array(world.base_pose())[:2] - home[:2]) < 0.15  # back where it stood
+    do(world, ("goto", "counter"), ("pickup", "bread"), ("goto", "microwave"))
+    assert abs(float(hinge.qpos[0])) > 0.9 * full  # not pushed on the way back
+    do(world, ("place", "microwave"), ("close", "microwave"), ("toggle", "microwave"))
+    assert ("heated", "bread") in world.predicates()
+    do(world, ("open", "microwave"), ("pickup", "bread"))
+    motion = world.skills["goto"].motion
+    assert motion.grasp_kind == "side"
+    do(world, ("goto", "table"), ("place", "table"))
+    body = world.env.movable_body_ids["bread"]
+    assert ("on", "bread", "table") in world.predicates()
+    assert world.d.xmat[body].reshape(3, 3)[2, 2] > math.cos(math.radians(15))  # standing
+    world.reset(world.spec_path)
+
+
 def test_a_ring_by_the_sink_rim_is_pinched_where_the_hand_clears_the_rim(world):
     """A tape by the sink's front rim (pickup_deliver-009): pinched on the wall nearest the robot, the
     0.2 m hand stopped on the rim 11 cm above the tape. The wall is now one where rays under the

@@ -155,7 +155,8 @@ physics:
     arm_only: [fuse_box, microwave]  # doors the arm opens alone from a stance clear of the leaf's sweep (small
                           # doors: carried, the base met the wall or a neighbour and stopped near 1 rad: the
                           # fuse box's; the microwave's at 0.96 of 1.6 rad by a table beside it, and the base
-                          # coming back with the bread pushed the leaf shut). The base then goes back
+                          # coming back with the bread pushed the leaf shut); the base then goes back to
+                          # where it started (or as near as the open leaf leaves room)
     push_lead: 0.02       # m the closed fingertips lead an arm-only door's handle along its arc, pushing it shut
     reach_stance: 0.45    # m: the lever (the base stands while the arm throws it) is taken from the nearest
                           # pose this far from the approach pose that is clear of leaves and reaches it
