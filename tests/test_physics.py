@@ -546,9 +546,16 @@ def test_the_microwave_is_opened_all_the_way_and_the_heated_bread_comes_out_onto
     do(world, ("open", "microwave"), ("pickup", "bread"))
     motion = world.skills["goto"].motion
     assert motion.grasp_kind == "side"
-    do(world, ("goto", "table"), ("place", "table"))
+    do(world, ("goto", "table"))
+    x, y, yaw = world.base_pose()
+    ahead = np.array([x, y]) + float(world.cfg["physics"]["place"]["prefer_ahead"]) * np.array(
+        [math.cos(yaw), math.sin(yaw)]
+    )
+    do(world, ("place", "table"))
     body = world.env.movable_body_ids["bread"]
     assert ("on", "bread", "table") in world.predicates()
+    # in front of the robot, where it can take it again (at random it went 0.28 m off that point here)
+    assert np.linalg.norm(st.object_pos(world, "bread")[:2] - ahead) < 0.2
     assert world.d.xmat[body].reshape(3, 3)[2, 2] > math.cos(math.radians(15))  # standing
     world.reset(world.spec_path)
 
