@@ -371,6 +371,38 @@ def free_near(world: World, pose: tuple[float, float, float]) -> tuple[float, fl
     return pose
 
 
+def clear_sight(world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
+    """A pose for a destination ``pose`` (``goto``, a viewpoint) whose base box is clear of open door
+    leaves and from whose centre the point ``robot.approach_distance`` ahead of ``pose`` (a fixture's
+    front face, for an approach pose) is in sight past them, at ``pose``'s heading or else facing that
+    point: the nearest such within ``physics.base.clear_sight`` m; else :func:`free_near`'s pose (turned
+    to face the bowl in the fridge, 0.28 rad off the approach's heading, the arm fell 6 cm short of it).
+
+    The fridge's approach pose is inside its leaf's swing once the door was opened from there (the base
+    carried it 0.48 m aside, stopped at 0.77 of 1.6 rad by the colour changer beside it): driving back
+    onto it pushed the door shut, and the clear pose nearest it, on the leaf's outer side, saw nothing
+    of the inside and stood 1.30 m from the bowl in it (Table 4 pickup_deliver-000). The small doors the
+    arm opens alone (``articulation.arm_only``: up on a counter, the fuse box's on the wall) are left
+    out: the microwave's open leaf was inside the box's margin at its approach pose, and the bread put
+    in from the pose stood clear instead came to rest 0.14 m off its spot."""
+    small = world.cfg["physics"]["articulation"].get("arm_only", [])
+    segs = [sg for sg in door_segments(world) if sg[0] not in small]
+    hit = footprint_check(world, pose[2], segs)(pose[0], pose[1])
+    if hit is None or not hit.endswith(" door"):
+        return pose
+    ahead = float(world.cfg["robot"]["approach_distance"])
+    look = np.array(pose[:2]) + ahead * np.array([math.cos(pose[2]), math.sin(pose[2])])
+    for r in np.arange(0.05, float(world.cfg["physics"]["base"]["clear_sight"]) + 1e-6, 0.05):
+        for a in np.linspace(0, 2 * math.pi, 24, endpoint=False):
+            xy = np.array([pose[0] + r * math.cos(a), pose[1] + r * math.sin(a)])
+            if any(_segment_distance(xy, look, p, q) < 0.02 for _, p, q in segs):
+                continue
+            for yaw in (pose[2], math.atan2(look[1] - xy[1], look[0] - xy[0])):
+                if footprint_check(world, yaw, segs)(float(xy[0]), float(xy[1])) is None:
+                    return (float(xy[0]), float(xy[1]), yaw)
+    return free_near(world, pose)
+
+
 def _segment_distance(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     """The least distance between the floor-plan segments p-q and a-b (0 where they cross)."""
 
@@ -996,6 +1028,10 @@ class PhysicsMotion(Motion):
     # -- Motion: base ------------------------------------------------------------------------
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
         self._drive(world, pose)
+
+    def stand_clear(self, world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
+        """:func:`clear_sight`: off open leaves, in sight of the fixture's front past them."""
+        return clear_sight(world, pose)
 
     def _back_off(self, world: World, away: np.ndarray) -> None:
         """Drive ``base.unstick`` metres along ``away`` (straight, as far as it goes)."""
@@ -2204,17 +2240,80 @@ class PhysicsMotion(Motion):
         p = R @ np.array([pose[0], pose[1], 0.0]) + t
         return float(p[0]), float(p[1]), _wrap(pose[2] + math.atan2(R[1, 0], R[0, 0]))
 
-    def carried_approach(self, world: World, joint: str, fixture: str) -> tuple[float, float, float]:
-        """Where the part's motion from closed to now takes the base from ``world.approach_pose`` (the
-        pose in front of the closed part): the pose to take an open door's or drawer's handle from."""
+    def carried_approach(
+        self, world: World, joint: str, fixture: str, start: tuple[float, float, float] | None = None
+    ) -> tuple[float, float, float]:
+        """Where the part's motion from closed to now takes the base from ``start`` (default
+        ``world.approach_pose``, the pose in front of the closed part): the pose to take an open door's
+        or drawer's handle from."""
         spec = world.env.fixtures[fixture].joint_specs_local[
             joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
         ]
         Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
-        return self._carry_base(*self._compose_inv(Rc, tc), world.approach_pose(fixture))
+        return self._carry_base(*self._compose_inv(Rc, tc), start or world.approach_pose(fixture))
+
+    def _open_starts(self, world: World, joint: str, fixture: str) -> list[tuple[float, float, float]]:
+        """Poses to take a closed door's handle from and carry it open: ``world.approach_pose`` shifted by
+        each of ``articulation.open_shifts`` m along the closed leaf, away from its hinge (heading kept)."""
+        spec = world.env.fixtures[fixture].joint_specs_local[
+            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
+        ]
+        ((h, e),) = _at_joint_values(world, joint, [spec.closed], lambda: leaf_segment(world, fixture))
+        lat = (e - h) / max(float(np.linalg.norm(e - h)), 1e-9)
+        x, y, yaw = world.approach_pose(fixture)
+        shifts = self.pc(world)["articulation"].get("open_shifts", [0.0])
+        return [(float(x + s * lat[0]), float(y + s * lat[1]), yaw) for s in map(float, shifts)]
+
+    def _open_stance(
+        self, world: World, joint: str, fixture: str, site: str, value: float
+    ) -> tuple[float, float, float] | None:
+        """Of :meth:`_open_starts` clear of everything but the fixture and reaching the handle with the
+        base standing, the one from which the door carried open goes furthest before the base would meet
+        a neighbour or a wall (the first of equals); None where that is the approach pose itself, or
+        where from there it goes ``articulation.open_far`` of the travel (a take from a start 0.15 m
+        aside missed the handle twice where the approach pose's went to 1.4 rad: the test kitchen).
+
+        Carried from the approach pose, a door hinged on a neighbour's side stops where the base, going
+        round the hinge, would meet that neighbour: the fridge's at 0.77 of 1.6 rad by the colour changer
+        (Table 4 pickup_deliver-000), its leaf then across the front, hiding the bowl inside from every
+        clear pose and 1.3 m from the nearest. Over the 360 scenes of the Table 4 suite (the base's poses
+        along the carry checked against the floor plan), 68 fridge, 115 cabinet and 120 time machine doors
+        stopped under 1 rad so, and 1, 6 and 6 with the start shifted up to 0.45 m along the leaf."""
+        m, d = world.m, world.d
+        spec = world.env.fixtures[fixture].joint_specs_local[
+            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
+        ]
+        start = float(d.qpos[m.jnt_qposadr[m.joint(joint).id]])
+        values = np.linspace(start, value, int(self.pc(world)["articulation"]["waypoints"]) + 1)[1:]
+        motions = self._part_motion(world, joint, values)
+        point, pre, _, normal = self.handle_target(world, joint, site)
+        starts = self._open_starts(world, joint, fixture)
+        best, far = None, -1.0
+        for k, pose in enumerate(starts):
+            if world.base_collides(*pose) not in (None, fixture):
+                continue
+            if not self._reaches(world, [(pre, -normal), (point, -normal)], pose):
+                continue
+            went = 0.0
+            for v, (R, t) in zip(values, motions, strict=True):
+                if world.base_collides(*self._carry_base(R, t, pose)) not in (None, fixture):
+                    break
+                went = abs(v - spec.closed)
+            if k == 0 and went >= float(self.pc(world)["articulation"]["open_far"]) * abs(spec.open - spec.closed):
+                return None  # from the approach pose far enough: as before
+            if went > far + 1e-6:
+                best, far = k, went
+        return None if best in (None, 0) else starts[best]
 
     def actuate(
-        self, world: World, joint: str, value: float, site: str, pushed: bool = False, push_only: bool = False
+        self,
+        world: World,
+        joint: str,
+        value: float,
+        site: str,
+        pushed: bool = False,
+        push_only: bool = False,
+        unshifted: bool = False,
     ) -> None:
         """Grasp the handle at ``site`` and follow it while ``joint`` goes to ``value``.
 
@@ -2252,8 +2351,15 @@ class PhysicsMotion(Motion):
         if push_only and abs(start - spec.closed) <= 0.02:
             return  # letting go after the tries swung it shut
         if carries and abs(start - spec.closed) > 0.02:  # the pose the part's motion took the robot to
-            carried = self.carried_approach(world, joint, fixture)
-            orbit = None if push_only else self._stance(world, carried, fixture, strict=True)
+            # the pose the part's motion took the base to from the start it was opened from (one of
+            # ``_open_starts``): the first whose pose, or one near it, is clear
+            carried, orbit = None, None
+            for begin in self._open_starts(world, joint, fixture) if swing else [None]:
+                near = self.carried_approach(world, joint, fixture, begin)
+                carried = carried or near
+                orbit = None if push_only else self._stance(world, near, fixture, strict=True)
+                if orbit is not None:
+                    break
             if orbit is None and swing and not opening and not pushed:
                 # nowhere clear near the pose the door's motion gives to take its handle (a door that
                 # stood open from the start, its leaf beside a neighbour: the pose is in that or the
@@ -2274,6 +2380,11 @@ class PhysicsMotion(Motion):
                             f"the gripper could not take {site} (no two-finger hold), and no clear pose pushes it shut",
                         )
             orbit = carried if orbit is None else orbit  # none clear: that pose itself
+        shifted = None
+        if carries and swing and opening and not unshifted and abs(start - spec.closed) <= 0.02:
+            shifted = self._open_stance(world, joint, fixture, site, value)
+            if shifted is not None:  # a start from which the carried door opens further
+                self._go(world, shifted)
         if carries and orbit is not None:  # stand where the part's motion took the robot
             for wp in reversed(self._door_route(world, fixture, home, orbit)):
                 self._go(world, wp)
@@ -2328,6 +2439,10 @@ class PhysicsMotion(Motion):
                 self.move_grip(world, g + normal * ac["pre_distance"], R0)
             else:
                 self._let_go(world, R0, normal, np.array(home[:2]))
+                if shifted is not None:  # not taken from the start aside: from the approach pose, as before
+                    self._go(world, free_near(world, home))
+                    self.actuate(world, joint, value, site, unshifted=True)
+                    return
                 if carries and swing and not opening and not pushed:
                     # one pad on the handle pushed the free leaf away, each try further open (cabinet
                     # seed 9: -1.35 to -1.63 rad); the arm pushes it shut instead, from a stance clear

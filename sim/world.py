@@ -771,7 +771,8 @@ class World:
 
             self.previous = self.base_pose()
             try:
-                self.skills["goto"].motion.drive_to(self, (x, y, yaw))
+                motion = self.skills["goto"].motion
+                motion.drive_to(self, motion.stand_clear(self, (x, y, yaw)))
                 res = StepResult("goto", "<viewpoint>", None, "ActionSuccessful", "at the viewpoint")
             except Failure as f:  # physics: the base can be blocked on the way (a status, not a crash)
                 res = StepResult("goto", "<viewpoint>", None, f.status, f.message)

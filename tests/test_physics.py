@@ -915,6 +915,25 @@ def test_a_door_carried_against_a_neighbour_is_let_go_where_the_base_stops(world
     world.reset(world.spec_path)
 
 
+def test_a_fridge_hinged_beside_a_neighbour_is_carried_open_from_a_start_aside_and_its_viewpoint_sees_in(
+    world, tmp_path
+):
+    """Table 4 pickup_deliver-000 (seed 5000): carried from the approach pose, the fridge's door stopped at
+    0.77 rad, where the base would meet the colour changer beside its hinge, the leaf across the front;
+    the find's drive back to the fridge's viewpoint (its approach pose, in the leaf's swing) pushed it
+    shut, and the bowl was "inside the closed fridge". Started 0.45 m along the leaf, it opens to 1.37
+    rad, and the viewpoint is stood clear of the leaf, in sight of the inside."""
+    world.reset(
+        layout(tmp_path, 5000, {"fridge": 8, "color_changer": 7, "shelf": 5, "trash_can": 14}, "{id: bowl, on: fridge}")
+    )
+    do(world, ("goto", "fridge"), ("open", "fridge"))
+    assert float(world.d.joint("fridge_door_hinge").qpos[0]) < -1.2
+    res = world.goto_viewpoint(world.viewpoints()["fridge"])
+    assert res.success and ("open", "fridge") in world.predicates()
+    assert "bowl" in res.observation.visible
+    do(world, ("pickup", "bowl"))
+
+
 def test_a_door_open_from_the_start_is_pushed_shut_by_the_arm(world):
     """The microwave stands open from the start (fully, 1.6 rad): the pose its door's motion gives
     for that angle is beside the leaf, in no clear spot (the base stopped 0.41 m short of it). The

@@ -63,6 +63,8 @@ physics:
     stop_steps: 4         # control steps holding still after arriving
     check_step: 0.05      # m between footprint checks along a path
     grid: 0.3             # m between the planner's candidate waypoints
+    clear_sight: 0.8      # m: goto / a viewpoint whose pose is in an open door's leaf stands the nearest pose this
+                          # near that is clear of the leaves and sees the fixture's front past them
     escape: 0.4           # m near the start / goal where touching the same fixture is allowed
   arm:                    # operational-space controller tracking a moving target
     speed: 0.5            # m/s of the target
@@ -165,6 +167,11 @@ physics:
                           # this far behind or beside it
     push_fractions: [1.0, 0.66]  # of the way shut the arm pushes a door whose carried stance is not clear
                           # (the first a stance reaches; the rest carried)
+    open_shifts: [0.0, 0.15, 0.3, 0.45]  # m along a closed door's leaf, away from its hinge: the starts tried to
+                          # carry it open from (the one the base goes furthest from; carried from the approach
+                          # pose, a door hinged beside a neighbour stopped where the base met it: a fridge at 0.77 rad)
+    open_far: 0.75        # of the travel: a door carried this far from the approach pose (the base's poses checked
+                          # against the floor plan) is opened from there, as before
     lag_stop: 0.08        # m: opening, a carried base this far off its pose (stopped by a neighbour) lets go
     lag_open: 0.4         # of the travel: ... once the part is open past this (the open threshold is a third)
   toggle:
