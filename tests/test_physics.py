@@ -376,6 +376,22 @@ def test_a_hand_that_stops_short_under_a_shelf_board_is_target_out_of_range(low_
     world.reset(world.spec_path)
 
 
+def test_a_cup_in_the_time_machine_is_taken_from_the_side(world, tmp_path):
+    """Table 4 find_hidden-001 (seed 16001's time machine in slot 1): from above, under the time machine's
+    top, the hand stopped 0.18-0.22 m short of the cup; the time machine is now a ``grasp.side_under``."""
+    world.reset(
+        layout(
+            tmp_path,
+            16001,
+            {"time_machine": 1, "microwave": 0, "counter": 2, "table": 3},
+            "{id: cup, on: time_machine}",
+        )
+    )
+    do(world, ("goto", "time_machine"), ("open", "time_machine"), ("pickup", "cup"))
+    _, R = world.skills["goto"].motion._grip_pose(world)
+    assert world.held == "cup" and abs(R[2, 2]) < 0.5  # the hand level, not pointing down
+
+
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
     """The side grip of a deep object is moved towards the hand (at most ``side_depth`` of it behind
     the grip); the footed cup is taken across its foot, so that shift closed the fingers 5 cm in front

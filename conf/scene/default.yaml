@@ -84,7 +84,8 @@ physics:
     overhead_clearance: 0.25  # m kept between the pre-grasp pose and a board above the grasp point, so
                           # that the wrist and link 7 of a hand pointing down pass under the board
     min_pre_height: 0.03  # m: but never lower than this above the grasp point
-    side_under: [shelf, microwave]  # a grasp under a low board here comes from the side (cabinet, fridge: from above)
+    side_under: [shelf, microwave, time_machine]  # a grasp under a low board here comes from the side (cabinet,
+                          # fridge: from above; the time machine's cup, from above, stopped 0.18 m short: Table 4 find_hidden-001)
     side_below: 0.42      # m: "low": less than this from the top-down grasp point to the board above
     side_pre: 0.08        # m short of the object, level, before the last leg in
     side_room: 0.09       # m the grip point keeps from the fixture's side panels (the hand is 0.2 m across)
