@@ -2264,21 +2264,14 @@ class PhysicsMotion(Motion):
         shifts = self.pc(world)["articulation"].get("open_shifts", [0.0])
         return [(float(x + s * lat[0]), float(y + s * lat[1]), yaw) for s in map(float, shifts)]
 
-    def _open_stance(
+    def open_reach(
         self, world: World, joint: str, fixture: str, site: str, value: float
-    ) -> tuple[float, float, float] | None:
-        """Of :meth:`_open_starts` clear of everything but the fixture and reaching the handle with the
-        base standing, the one from which the door carried open goes furthest before the base would meet
-        a neighbour or a wall (the first of equals); None where that is the approach pose itself, or
-        where from there it goes ``articulation.open_far`` of the travel (a take from a start 0.15 m
-        aside missed the handle twice where the approach pose's went to 1.4 rad: the test kitchen).
-
-        Carried from the approach pose, a door hinged on a neighbour's side stops where the base, going
-        round the hinge, would meet that neighbour: the fridge's at 0.77 of 1.6 rad by the colour changer
-        (Table 4 pickup_deliver-000), its leaf then across the front, hiding the bowl inside from every
-        clear pose and 1.3 m from the nearest. Over the 360 scenes of the Table 4 suite (the base's poses
-        along the carry checked against the floor plan), 68 fridge, 115 cabinet and 120 time machine doors
-        stopped under 1 rad so, and 1, 6 and 6 with the start shifted up to 0.45 m along the leaf."""
+    ) -> list[tuple[tuple[float, float, float], float | None]]:
+        """Per start of :meth:`_open_starts`: how far (radians from closed) the door carried open from it
+        towards ``value`` goes before the base would meet a neighbour or a wall, its poses along the
+        carry (``articulation.waypoints`` of them) checked against the floor plan; None for a start not
+        clear of everything but the fixture, or whose arm does not reach the handle with the base standing.
+        Kinematic; ``benchmarks/door_starts.py`` counts it over a suite's scenes."""
         m, d = world.m, world.d
         spec = world.env.fixtures[fixture].joint_specs_local[
             joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
@@ -2287,23 +2280,45 @@ class PhysicsMotion(Motion):
         values = np.linspace(start, value, int(self.pc(world)["articulation"]["waypoints"]) + 1)[1:]
         motions = self._part_motion(world, joint, values)
         point, pre, _, normal = self.handle_target(world, joint, site)
-        starts = self._open_starts(world, joint, fixture)
-        best, far = None, -1.0
-        for k, pose in enumerate(starts):
-            if world.base_collides(*pose) not in (None, fixture):
-                continue
-            if not self._reaches(world, [(pre, -normal), (point, -normal)], pose):
+        out: list[tuple[tuple[float, float, float], float | None]] = []
+        for pose in self._open_starts(world, joint, fixture):
+            if world.base_collides(*pose) not in (None, fixture) or not self._reaches(
+                world, [(pre, -normal), (point, -normal)], pose
+            ):
+                out.append((pose, None))
                 continue
             went = 0.0
             for v, (R, t) in zip(values, motions, strict=True):
                 if world.base_collides(*self._carry_base(R, t, pose)) not in (None, fixture):
                     break
                 went = abs(v - spec.closed)
-            if k == 0 and went >= float(self.pc(world)["articulation"]["open_far"]) * abs(spec.open - spec.closed):
-                return None  # from the approach pose far enough: as before
-            if went > far + 1e-6:
-                best, far = k, went
-        return None if best in (None, 0) else starts[best]
+            out.append((pose, went))
+        return out
+
+    def _open_stance(
+        self, world: World, joint: str, fixture: str, site: str, value: float
+    ) -> tuple[float, float, float] | None:
+        """Of :meth:`open_reach`'s starts, the one from which the door goes furthest (the first of equals);
+        None where that is the approach pose itself, or where from there it goes ``articulation.open_far``
+        of the travel (a take from a start 0.15 m aside missed the handle twice where the approach pose's
+        went to 1.4 rad: the test kitchen).
+
+        Carried from the approach pose, a door hinged on a neighbour's side stops where the base, going
+        round the hinge, would meet that neighbour: the fridge's at 0.77 of 1.6 rad by the colour changer
+        (Table 4 pickup_deliver-000), its leaf then across the front, hiding the bowl inside from every
+        clear pose and 1.3 m from the nearest. How often, over the Table 4 suite's scenes:
+        ``benchmarks/door_starts.py`` (docs/BENCHMARKS.md, session 24)."""
+        spec = world.env.fixtures[fixture].joint_specs_local[
+            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
+        ]
+        reach = self.open_reach(world, joint, fixture, site, value)
+        first = reach[0][1]
+        if first is not None and first >= float(self.pc(world)["articulation"]["open_far"]) * abs(
+            spec.open - spec.closed
+        ):
+            return None  # from the approach pose far enough: as before
+        best = max(range(len(reach)), key=lambda k: (reach[k][1] if reach[k][1] is not None else -1.0, -k))
+        return None if best == 0 or reach[best][1] is None else reach[best][0]
 
     def actuate(
         self,
