@@ -2295,6 +2295,21 @@ class PhysicsMotion(Motion):
             out.append((pose, went))
         return out
 
+    def _close_starts(self, world: World, joint: str, fixture: str, site: str) -> list[tuple[float, float, float]]:
+        """:meth:`_open_starts`, the one :meth:`_open_stance` opens the door from first (worked out with the
+        door closed, kinematically): the close takes the handle where the open's carry left the base.
+        The approach pose first, for a door opened from a start aside, drove the base to the pose that
+        the door's motion gives from there, by the neighbour, and it stopped 0.32 m short (bench seed 12's
+        cabinet)."""
+        spec = world.env.fixtures[fixture].joint_specs_local[
+            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
+        ]
+        starts = self._open_starts(world, joint, fixture)
+        (chosen,) = _at_joint_values(
+            world, joint, [spec.closed], lambda: self._open_stance(world, joint, fixture, site, spec.open)
+        )
+        return starts if chosen is None else [chosen] + [p for p in starts if p != chosen]
+
     def _open_stance(
         self, world: World, joint: str, fixture: str, site: str, value: float
     ) -> tuple[float, float, float] | None:
@@ -2369,7 +2384,7 @@ class PhysicsMotion(Motion):
             # the pose the part's motion took the base to from the start it was opened from (one of
             # ``_open_starts``): the first whose pose, or one near it, is clear
             carried, orbit = None, None
-            for begin in self._open_starts(world, joint, fixture) if swing else [None]:
+            for begin in self._close_starts(world, joint, fixture, site) if swing else [None]:
                 near = self.carried_approach(world, joint, fixture, begin)
                 carried = carried or near
                 orbit = None if push_only else self._stance(world, near, fixture, strict=True)
