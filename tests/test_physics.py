@@ -950,6 +950,32 @@ def test_a_fridge_hinged_beside_a_neighbour_is_carried_open_from_a_start_aside_a
     do(world, ("pickup", "bowl"))
 
 
+def test_a_door_carried_open_from_a_start_aside_is_closed_from_where_that_carry_left_the_base(world, tmp_path):
+    """Bench seed 12's cabinet (slot 5, the microwave beside its hinge): opened from a start along the
+    leaf to 1.38 rad, then closed from the pose the door's motion gives from the approach pose, by the
+    microwave: the base stopped 0.39 m short. The close takes it from the start it was opened from."""
+    world.reset(
+        layout(
+            tmp_path,
+            12,
+            {"cabinet": 5, "microwave": 4, "sink": 6, "time_machine": 3, "color_changer": 7},
+            "{id: mug, on: sink}",
+        )
+    )
+    motion = world.skills["goto"].motion
+    fx = world.env.fixtures["cabinet"]
+    assert (
+        motion._open_stance(
+            world, fx.name_of("door_hinge"), "cabinet", fx.name_of("handle"), fx.joint_specs_local["door_hinge"].open
+        )
+        is not None
+    )
+    do(world, ("goto", "cabinet"), ("open", "cabinet"))
+    assert float(world.d.joint("cabinet_door_hinge").qpos[0]) < -1.2
+    do(world, ("close", "cabinet"))
+    assert ("closed", "cabinet") in world.predicates()
+
+
 def test_a_door_open_from_the_start_is_pushed_shut_by_the_arm(world):
     """The microwave stands open from the start (fully, 1.6 rad): the pose its door's motion gives
     for that angle is beside the leaf, in no clear spot (the base stopped 0.41 m short of it). The
