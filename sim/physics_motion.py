@@ -454,6 +454,12 @@ def door_segments(world: World) -> list[tuple[str, np.ndarray, np.ndarray]]:
     return [(name, *leaf_segment(world, name)) for name in world.env.fixtures if leaf_open(world, name)]
 
 
+def _joint_spec(world: World, joint: str, fixture: str):
+    """The ``JointSpec`` (closed and open values) of ``fixture``'s model joint ``joint``."""
+    fx = world.env.fixtures[fixture]
+    return fx.joint_specs_local[joint.removeprefix(fx.naming_prefix)]
+
+
 def leaf_open(world: World, fixture: str) -> bool:
     """Whether ``fixture`` has a door leaf that stands open (more than 0.05 rad)."""
     fx = world.env.fixtures[fixture]
@@ -2246,18 +2252,14 @@ class PhysicsMotion(Motion):
         """Where the part's motion from closed to now takes the base from ``start`` (default
         ``world.approach_pose``, the pose in front of the closed part): the pose to take an open door's
         or drawer's handle from."""
-        spec = world.env.fixtures[fixture].joint_specs_local[
-            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
-        ]
+        spec = _joint_spec(world, joint, fixture)
         Rc, tc = self._part_motion(world, joint, np.array([spec.closed]))[0]
         return self._carry_base(*self._compose_inv(Rc, tc), start or world.approach_pose(fixture))
 
     def _open_starts(self, world: World, joint: str, fixture: str) -> list[tuple[float, float, float]]:
         """Poses to take a closed door's handle from and carry it open: ``world.approach_pose`` shifted by
         each of ``articulation.open_shifts`` m along the closed leaf, away from its hinge (heading kept)."""
-        spec = world.env.fixtures[fixture].joint_specs_local[
-            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
-        ]
+        spec = _joint_spec(world, joint, fixture)
         ((h, e),) = _at_joint_values(world, joint, [spec.closed], lambda: leaf_segment(world, fixture))
         lat = (e - h) / max(float(np.linalg.norm(e - h)), 1e-9)
         x, y, yaw = world.approach_pose(fixture)
@@ -2273,9 +2275,7 @@ class PhysicsMotion(Motion):
         clear of everything but the fixture, or whose arm does not reach the handle with the base standing.
         Kinematic; ``benchmarks/door_starts.py`` counts it over a suite's scenes."""
         m, d = world.m, world.d
-        spec = world.env.fixtures[fixture].joint_specs_local[
-            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
-        ]
+        spec = _joint_spec(world, joint, fixture)
         start = float(d.qpos[m.jnt_qposadr[m.joint(joint).id]])
         values = np.linspace(start, value, int(self.pc(world)["articulation"]["waypoints"]) + 1)[1:]
         motions = self._part_motion(world, joint, values)
@@ -2301,9 +2301,7 @@ class PhysicsMotion(Motion):
         The approach pose first, for a door opened from a start aside, drove the base to the pose that
         the door's motion gives from there, by the neighbour, and it stopped 0.32 m short (bench seed 12's
         cabinet)."""
-        spec = world.env.fixtures[fixture].joint_specs_local[
-            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
-        ]
+        spec = _joint_spec(world, joint, fixture)
         starts = self._open_starts(world, joint, fixture)
         (chosen,) = _at_joint_values(
             world, joint, [spec.closed], lambda: self._open_stance(world, joint, fixture, site, spec.open)
@@ -2323,9 +2321,7 @@ class PhysicsMotion(Motion):
         (Table 4 pickup_deliver-000), its leaf then across the front, hiding the bowl inside from every
         clear pose and 1.3 m from the nearest. How often, over the Table 4 suite's scenes:
         ``benchmarks/door_starts.py`` (docs/BENCHMARKS.md, session 24)."""
-        spec = world.env.fixtures[fixture].joint_specs_local[
-            joint.removeprefix(world.env.fixtures[fixture].naming_prefix)
-        ]
+        spec = _joint_spec(world, joint, fixture)
         reach = self.open_reach(world, joint, fixture, site, value)
         first = reach[0][1]
         if first is not None and first >= float(self.pc(world)["articulation"]["open_far"]) * abs(
