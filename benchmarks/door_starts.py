@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
             chosen = motion._open_stance(world, joint, name, site, fx.joint_specs_local["door_hinge"].open)
             first = reach[0][1] or 0.0
             before[name].append(first)
-            after[name].append(next((w for p, w in reach if p == chosen), None) or first)
+            after[name].append(first if chosen is None else next(w for p, w in reach if p == chosen))
             shifted[name] += chosen is not None
     print(f"{len(scenes)} scenes of {sdir}")
     print(

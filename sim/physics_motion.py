@@ -371,7 +371,13 @@ def free_near(world: World, pose: tuple[float, float, float]) -> tuple[float, fl
     return pose
 
 
-def clear_sight(world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
+def clear_sight(
+    world: World,
+    pose: tuple[float, float, float],
+    aim: np.ndarray | None = None,
+    reaches: Callable[[tuple[float, float, float]], bool] | None = None,
+    band: float | None = None,
+) -> tuple[float, float, float]:
     """A pose for a destination ``pose`` (``goto``, a viewpoint) whose base box is clear of open door
     leaves and from whose centre the point ``robot.approach_distance`` ahead of ``pose`` (a fixture's
     front face, for an approach pose) is in sight past them, at ``pose``'s heading or else facing that
@@ -384,7 +390,16 @@ def clear_sight(world: World, pose: tuple[float, float, float]) -> tuple[float, 
     of the inside and stood 1.30 m from the bowl in it (Table 4 pickup_deliver-000). The small doors the
     arm opens alone (``articulation.arm_only``: up on a counter, the fuse box's on the wall) are left
     out: the microwave's open leaf was inside the box's margin at its approach pose, and the bread put
-    in from the pose stood clear instead came to rest 0.14 m off its spot."""
+    in from the pose stood clear instead came to rest 0.14 m off its spot.
+
+    ``aim`` (an object inside the fixture the goto is for), ``reaches`` (whether the arm reaches it
+    from a pose) and ``band`` (the fixture's half width): the nearest clear pose in sight of ``aim``,
+    at most ``band`` to either side of ``pose``'s line, that ``reaches`` says yes to, of the first
+    ``physics.base.clear_reach_tries`` such; else the pose chosen without them. The nearest clear
+    pose left the arm 0.04 m short of the bowl on the fridge's shelf and each retry of the pickup
+    went back there (Table 4 pickup_deliver-000); the band because the IK knows no walls (it said yes
+    from 0.66 m beside the fridge, the hand through its side wall). Where the leaf stopped across the
+    front (0.9 rad, pour_container-001) no clear pose reaches."""
     small = world.cfg["physics"]["articulation"].get("arm_only", [])
     segs = [sg for sg in door_segments(world) if sg[0] not in small]
     hit = footprint_check(world, pose[2], segs)(pose[0], pose[1])
@@ -392,15 +407,26 @@ def clear_sight(world: World, pose: tuple[float, float, float]) -> tuple[float, 
         return pose
     ahead = float(world.cfg["robot"]["approach_distance"])
     look = np.array(pose[:2]) + ahead * np.array([math.cos(pose[2]), math.sin(pose[2])])
+    if aim is not None:
+        look = np.asarray(aim, dtype=float)[:2]
+    tries = int(world.cfg["physics"]["base"].get("clear_reach_tries", 40))
     for r in np.arange(0.05, float(world.cfg["physics"]["base"]["clear_sight"]) + 1e-6, 0.05):
         for a in np.linspace(0, 2 * math.pi, 24, endpoint=False):
             xy = np.array([pose[0] + r * math.cos(a), pose[1] + r * math.sin(a)])
+            if band is not None and abs(r * math.sin(a - pose[2])) > band:
+                continue
             if any(_segment_distance(xy, look, p, q) < 0.02 for _, p, q in segs):
                 continue
             for yaw in (pose[2], math.atan2(look[1] - xy[1], look[0] - xy[0])):
                 if footprint_check(world, yaw, segs)(float(xy[0]), float(xy[1])) is None:
-                    return (float(xy[0]), float(xy[1]), yaw)
-    return free_near(world, pose)
+                    cand = (float(xy[0]), float(xy[1]), yaw)
+                    if reaches is None or reaches(cand):
+                        return cand
+                    tries -= 1
+                    if tries <= 0:
+                        return clear_sight(world, pose)
+                    break
+    return clear_sight(world, pose) if reaches is not None else free_near(world, pose)
 
 
 def _segment_distance(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -1035,9 +1061,23 @@ class PhysicsMotion(Motion):
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
         self._drive(world, pose)
 
-    def stand_clear(self, world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
-        """:func:`clear_sight`: off open leaves, in sight of the fixture's front past them."""
-        return clear_sight(world, pose)
+    def stand_clear(
+        self, world: World, pose: tuple[float, float, float], target: str | None = None
+    ) -> tuple[float, float, float]:
+        """:func:`clear_sight`: off open leaves, in sight of the fixture's front past them; for a movable
+        ``target``, in sight of it and where the arm's IK reaches down to its top, the base standing."""
+        fixture = world.support_fixture(target) if target in world.env.movables else None
+        if fixture is None:
+            return clear_sight(world, pose)
+        p = st.object_pos(world, target)
+        top = np.array([p[0], p[1], p[2] + st.object_extent(world, target).top])
+        return clear_sight(
+            world,
+            pose,
+            aim=top,
+            reaches=lambda cand: self._reaches(world, [(top, DOWN)], cand),
+            band=float(world.env.fixtures[fixture].size[0]) / 2,
+        )
 
     def _back_off(self, world: World, away: np.ndarray) -> None:
         """Drive ``base.unstick`` metres along ``away`` (straight, as far as it goes)."""

@@ -96,9 +96,12 @@ class Motion(ABC):
     @abstractmethod
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None: ...
 
-    def stand_clear(self, world: World, pose: tuple[float, float, float]) -> tuple[float, float, float]:
-        """Where to stand for a destination ``pose`` (``goto``, a viewpoint): ``pose`` itself here; in
-        physics the nearest pose clear of open door leaves, so that arriving does not push a door shut."""
+    def stand_clear(
+        self, world: World, pose: tuple[float, float, float], target: str | None = None
+    ) -> tuple[float, float, float]:
+        """Where to stand for a destination ``pose`` (``goto`` ``target``, a viewpoint): ``pose`` itself
+        here; in physics the nearest pose clear of open door leaves, so that arriving does not push a
+        door shut (for an object, one the arm reaches it from)."""
         return pose
 
     @abstractmethod
@@ -403,7 +406,7 @@ class Goto(Skill):
         if hit == "wall":
             raise Failure("UnsupportedNavigation", f"the way to {target} leaves the room")
         world.previous = here
-        self.motion.drive_to(world, self.motion.stand_clear(world, pose))
+        self.motion.drive_to(world, self.motion.stand_clear(world, pose, target))
         return f"at {target}", None
 
 

@@ -588,9 +588,9 @@ class World:
     def in_reach(self, instance: str) -> bool:
         return self.distance_to(instance) <= self.cfg["robot"]["reach"]
 
-    def approach_pose(self, instance: str) -> tuple[float, float, float]:
-        """The base pose in front of a fixture (or of the fixture an object rests on)."""
-        rc = self.cfg["robot"]
+    def support_fixture(self, instance: str) -> str | None:
+        """The fixture ``instance`` is (a part of) or rests on, through whatever it stands on or under
+        (a cup over it); None for an object on the floor or held."""
         fixture = instance if instance in self.env.fixtures else None
         if instance.startswith("button_"):
             fixture = "color_changer"
@@ -607,6 +607,12 @@ class World:
                 loc = st.location_of(self, support)
                 support = loc[1] if loc else None
             fixture = support
+        return fixture
+
+    def approach_pose(self, instance: str) -> tuple[float, float, float]:
+        """The base pose in front of a fixture (or of the fixture an object rests on)."""
+        rc = self.cfg["robot"]
+        fixture = self.support_fixture(instance)
         if fixture is not None:
             fx = self.env.fixtures[fixture]
             bid = self.env.fixture_body_ids[fixture]

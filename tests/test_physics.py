@@ -950,6 +950,28 @@ def test_a_fridge_hinged_beside_a_neighbour_is_carried_open_from_a_start_aside_a
     do(world, ("pickup", "bowl"))
 
 
+def test_a_goto_for_an_object_in_an_open_fridge_stands_clear_of_the_leaf_where_the_arm_reaches_it(world):
+    """Table 4 pickup_deliver-000 (seed 5000) once more: the pickup from where the open left the base
+    slipped, and its recovery, ``goto bowl``, stood at the clear pose nearest the approach pose, 0.04 m
+    out of the arm's reach, every retry. The goto for an object stands where the IK reaches it. (The
+    suite's whole scene: with only the fridge's neighbours the open leaves the base elsewhere.)"""
+    from sim.scene import SceneSpec
+
+    slots = dict(table=4, counter=15, shelf=5, cabinet=10, drawer=0, microwave=9, fridge=8, sink=2, time_machine=6)
+    slots.update(color_changer=7, fuse_box=3, trash_can=14, lamp=13)
+    on = dict(mug="fridge", cup="time_machine", bowl="fridge", apple="shelf", banana="sink", milk="counter")
+    on.update(cereal="shelf", tape="shelf", spoon="table")
+    scene = {"fixtures": {k: {"slot": v} for k, v in slots.items()}, "powered": True, "seed": 5000}
+    world.reset(SceneSpec.from_dict(scene | {"objects": [{"id": k, "on": v} for k, v in on.items()]}))
+    do(world, ("goto", "fridge"), ("open", "fridge"))
+    approach = world.approach_pose("bowl")
+    do(world, ("goto", "bowl"))
+    assert ("open", "fridge") in world.predicates()
+    assert math.dist(world.base_pose()[:2], approach[:2]) > 0.05  # stood off the leaf's swing
+    do(world, ("pickup", "bowl"))
+    assert world.held == "bowl"
+
+
 def test_a_door_carried_open_from_a_start_aside_is_closed_from_where_that_carry_left_the_base(world, tmp_path):
     """Bench seed 12's cabinet (slot 5, the microwave beside its hinge): opened from a start along the
     leaf to 1.38 rad, then closed from the pose the door's motion gives from the approach pose, by the

@@ -65,6 +65,8 @@ physics:
     grid: 0.3             # m between the planner's candidate waypoints
     clear_sight: 0.8      # m: goto / a viewpoint whose pose is in an open door's leaf stands the nearest pose this
                           # near that is clear of the leaves and sees the fixture's front past them
+    clear_reach_tries: 40 # goto an object there: of the clear, sighted poses nearest first, this many are
+                          # IK-checked for a reach down to its top (none reaches: the nearest clear one)
     escape: 0.4           # m near the start / goal where touching the same fixture is allowed
   arm:                    # operational-space controller tracking a moving target
     speed: 0.5            # m/s of the target
