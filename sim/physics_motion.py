@@ -409,7 +409,7 @@ def clear_sight(
     look = np.array(pose[:2]) + ahead * np.array([math.cos(pose[2]), math.sin(pose[2])])
     if aim is not None:
         look = np.asarray(aim, dtype=float)[:2]
-    tries = int(world.cfg["physics"]["base"].get("clear_reach_tries", 40))
+    tries = int(world.cfg["physics"]["base"]["clear_reach_tries"])
     for r in np.arange(0.05, float(world.cfg["physics"]["base"]["clear_sight"]) + 1e-6, 0.05):
         for a in np.linspace(0, 2 * math.pi, 24, endpoint=False):
             xy = np.array([pose[0] + r * math.cos(a), pose[1] + r * math.sin(a)])
