@@ -3,6 +3,7 @@
     python benchmarks/table4_runs.py run --out benchmarks/results/physics_oracle --fidelity physics \\
         [--backend oracle] [--vision-dir DIR] [--types pickup_deliver ...] [--per-type 30] [--seed 5000] [--first N]
     python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...] [--common]
+        [--failures] [--classes]
 
 ``run`` generates the suite (``beast missions --make-suite``: the same seeds give the same file, so it
 is not kept; the checkpoint's content hash catches a suite that changed) and runs it one mission
@@ -19,6 +20,8 @@ mixes commits says so.
 ``table`` prints per type how many missions have run, how many succeeded, the mean wall time, and
 the failed steps by status, for one or more OUT directories side by side with the paper's numbers
 (``--common``: per type only the missions that every OUT has run, for a like-for-like comparison).
+``--failures`` lists each failed mission's failed steps; ``--classes`` groups the failed missions by
+what ended them (the last failed step, its numbers and instance suffixes blanked), largest first.
 A type not yet complete is "running" while a ``run`` on this machine is at it (its process is
 alive; ``suites/<type>.running`` says which), else "stopped".
 """
@@ -30,6 +33,7 @@ import datetime
 import hashlib
 import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -195,6 +199,19 @@ def _running(out: Path, t: str) -> bool:
     return True
 
 
+def failure_class(mission: dict[str, Any]) -> str:
+    """What ended a failed mission: its last failed step as "action: Status (message)", with the
+    message's numbers as ``#`` and instance suffixes dropped, so that like failures group together."""
+    bad = [
+        s for turn in mission.get("transcript", []) for s in turn.get("steps", []) if s.get("status") not in (None, OK)
+    ]
+    if not bad:
+        return f"no failed step, unmet {mission.get('unmet', [])[:1]}"
+    s = bad[-1]
+    msg = re.sub(r"_\d+\b", "", re.sub(r"[-+]?\d+(\.\d+)?", "#", s.get("message", "")))
+    return f"{s.get('action', '?')}: {s['status']} ({msg})"
+
+
 def _runs(out: Path) -> list[dict[str, Any]]:
     """The parts of the run in ``out`` (runs.jsonl: type, commit, bundle, suite_sha256), oldest first."""
     f = out / "runs.jsonl"
@@ -264,6 +281,18 @@ def table(args: argparse.Namespace) -> int:
                 print(f"  ran at: {', '.join(commits)}")
             if f:
                 print("  failed steps in failed missions: " + ", ".join(f"{k} x{v}" for k, v in f.most_common(8)))
+    if args.classes:
+        for o in outs:
+            groups: dict[str, list[str]] = {}
+            for t in MISSION_TYPES:
+                for r in finished(o, t)[0]:
+                    if not r["success"]:
+                        groups.setdefault(failure_class(r), []).append(r["id"])
+            n = sum(len(v) for v in groups.values())
+            print(f"\n## {o.name}: what ended the {n} failed missions\n")
+            for k, ids in sorted(groups.items(), key=lambda kv: (-len(kv[1]), kv[0])):
+                more = f" (+{len(ids) - 4})" if len(ids) > 4 else ""
+                print(f"- {len(ids)} x {k}: {', '.join(ids[:4])}{more}")
     if args.failures:
         for o in outs:
             print(f"\n## {o.name}: failed missions\n")
@@ -296,6 +325,7 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("table", help="print what has run so far")
     t.add_argument("--out", nargs="+", required=True, help="results directories, one column each")
     t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")
+    t.add_argument("--classes", action="store_true", help="also group the failed missions by what ended them")
     t.add_argument("--common", action="store_true", help="count only the missions every --out has run")
     args = ap.parse_args(argv)
     try:
