@@ -1539,8 +1539,9 @@ class PhysicsMotion(Motion):
         side = self._side_target(world, obj, body)
         self.grasp_kind = "side" if side is not None else "top"
         if side is not None:  # under a board too low for a hand pointing down: from the side
-            point, inward, u, reg = side
-            self._side_grasp(world, obj, body, point, inward, u, self._in_front(world, reg, point), attempts, home)
+            point, inward, u, reg, pitch = side
+            entry = self._in_front(world, reg, point)
+            self._side_grasp(world, obj, body, point, inward, u, entry, attempts, home, pitch)
             return
         for k in range(attempts):
             try:
@@ -1629,17 +1630,26 @@ class PhysicsMotion(Motion):
 
     def _side_target(
         self, world: World, obj: str, body: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, st.Region] | None:
-        """(grip point, approach direction, finger direction, region) for a side grasp, or None.
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, st.Region, float | None] | None:
+        """(grip point, approach direction, finger direction, region, the hand's pitch down in degrees:
+        None for ``grasp.side_pitch``) for a side grasp, or None.
 
-        Taken for an object (not a ring: a wall is pinched from above) on or in a fixture of
-        ``grasp.side_under`` whose grasp point has less than ``grasp.side_below`` to the board above:
-        a hand pointing down then has link 6 about 0.3 m above the grip, in the board. The hand comes in
-        level along the fixture's inward normal, fingers across horizontally, low on the object.
+        Taken for an object on or in a fixture of ``grasp.side_under`` whose grasp point has less than
+        ``grasp.side_below`` to the board above: a hand pointing down then has link 6 about 0.3 m above
+        the grip, in the board. The hand comes in level along the fixture's inward normal, fingers
+        across horizontally, low on the object. A ring (its wall is pinched from above) so only in a
+        box things go into level (``place.regrasp_in``), and only where ``_side_point`` takes it as it
+        does for the regrasp on the top: a tape across, a mug by a handle that faces the hand (from
+        above, the hand stopped 0.26 m short of a tape in the microwave it had been heated in: Table 4
+        heat_deliver-011). A bowl, a plate, a mug with its handle away: too wide, and a level hand
+        over the rim to pinch the wall had link 6 on the microwave's top (at 30 degrees down) or was
+        deflected 9 cm (at 45).
         """
         gc = self.pc(world)["grasp"]
         loc = st.location_of(world, obj)
-        if instance_symbol(obj) in RINGS or loc is None or loc[1] not in gc.get("side_under", []):
+        if loc is None or loc[1] not in gc.get("side_under", []):
+            return None
+        if instance_symbol(obj) in RINGS and loc[1] not in self.pc(world)["place"].get("regrasp_in", []):
             return None
         reg = st.fixture_region(world, loc[1])
         if reg is None:
@@ -1649,12 +1659,23 @@ class PhysicsMotion(Motion):
         if ceiling is None or ceiling - top_point[2] >= gc["side_below"]:
             return None
         inward, u = self._inward(reg)
-        point = self._side_point(world, obj, inward, u)
+        wide = gc["ring_max_width"] if instance_symbol(obj) in RINGS else None
+        point = self._side_point(world, obj, inward, u, max_width=wide)
         if point is None:
             return None
         if reg.half[1] - abs(float(reg.local(point)[1])) < gc["side_room"]:
             return None  # the open hand (0.2 m across) would meet the side panel
-        return point, inward, u, reg
+        pitch = None
+        pts = self._corners(world, obj)
+        bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
+        if loc[1] in self.pc(world)["place"].get("regrasp_in", []) and height < 2 * gc["side_low"]:
+            # in a box, lower than the pads go over its floor with the hand pointing ``grasp.side_pitch``
+            # down (a tape: they closed over its top edge; a lemon, 4 cm high: above its equator, and it
+            # slipped): pointing ``grasp.low_pitch`` down, the palm clears the floor with the pads at
+            # half its height
+            point = np.array([point[0], point[1], bottom + 0.5 * height])
+            pitch = float(gc["low_pitch"])
+        return point, inward, u, reg, pitch
 
     @staticmethod
     def _inward(reg: st.Region) -> tuple[np.ndarray, np.ndarray]:
@@ -1665,7 +1686,13 @@ class PhysicsMotion(Motion):
         return inward, np.array([-inward[1], inward[0], 0.0])
 
     def _side_point(
-        self, world: World, obj: str, inward: np.ndarray, u: np.ndarray, width: bool = True
+        self,
+        world: World,
+        obj: str,
+        inward: np.ndarray,
+        u: np.ndarray,
+        width: bool = True,
+        max_width: float | None = None,
     ) -> np.ndarray | None:
         """Where a level hand coming in along ``inward``, its fingers closing along ``u``, takes ``obj``
         (standing upright): low on it, at its centre, or for a deep object (a banana lying along the
@@ -1686,7 +1713,7 @@ class PhysicsMotion(Motion):
         depth = float(np.ptp(pts @ inward))
         centre = centre - inward * max(0.0, depth / 2 - gc["side_depth"])
         bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
-        if width and float(np.ptp(pts @ u)) > gc["max_width"]:
+        if width and float(np.ptp(pts @ u)) > (gc["max_width"] if max_width is None else max_width):
             return None
         else:
             z = bottom + max(gc["side_low"], min(0.5 * height, gc["side_high"]))
@@ -1703,15 +1730,17 @@ class PhysicsMotion(Motion):
         entry: np.ndarray,
         attempts: int,
         home: np.ndarray,
+        pitch: float | None = None,
     ) -> None:
         """In level from ``entry`` (in front of the fixture), close across the object, a probe lift on
-        friction alone, then the weld assist, a small lift, and back out the way it came."""
+        friction alone, then the weld assist, a small lift, and back out the way it came. ``pitch``:
+        the hand points this many degrees down (None: ``grasp.side_pitch``)."""
         gc = self.pc(world)["grasp"]
         speed = self.pc(world)["arm"]["joint_approach_speed"]
         self._entry_point = entry
         # pointing a little down: a level hand's forearm hangs below it and rested on the board's front
         # edge, which stopped the probe lift (link 5 on the shelf's middle board)
-        inward = self._side_axis(world, inward)
+        inward = self._side_axis(world, inward, pitch)
         # low down (on a microwave's floor) the solve from the arm's own joints ends with the hand 40
         # degrees down, and the fingers missed the bread: then every posture is solved from the level
         # one, from a base rolled back to where the hand is level at the object (as ``_set_in_level``).
@@ -2126,9 +2155,12 @@ class PhysicsMotion(Motion):
             return None
         return self._region_at(world, pos, self.pc(world)["place"].get("regrasp_in", []))
 
-    def _side_axis(self, world: World, inward: np.ndarray) -> np.ndarray:
-        """The side grasp's approach axis: ``inward``, pointing ``grasp.side_pitch`` degrees down."""
-        pitch = math.radians(float(self.pc(world)["grasp"].get("side_pitch", 0.0)))
+    def _side_axis(self, world: World, inward: np.ndarray, pitch_deg: float | None = None) -> np.ndarray:
+        """The side grasp's approach axis: ``inward``, pointing ``grasp.side_pitch`` degrees down (or
+        ``pitch_deg``)."""
+        if pitch_deg is None:
+            pitch_deg = self.pc(world)["grasp"].get("side_pitch", 0.0)
+        pitch = math.radians(float(pitch_deg))
         return math.cos(pitch) * inward + np.array([0.0, 0.0, -math.sin(pitch)])
 
     def _narrow_turn(self, world: World, obj: str, u: np.ndarray) -> float | None:

@@ -392,6 +392,25 @@ def test_a_cup_in_the_time_machine_is_taken_from_the_side(world, tmp_path):
     assert world.held == "cup" and abs(R[2, 2]) < 0.5  # the hand level, not pointing down
 
 
+def test_a_tape_in_the_microwave_is_taken_out_from_the_side_at_half_its_height(world, tmp_path):
+    """Table 4 heat_deliver-011, color_deliver-002: a tape is a ring, so it was taken from above, and
+    under the microwave's top the hand stopped 0.26-0.30 m short of it (also of the tape it had just
+    heated there). In a box things go into level it is taken from the side, across it (7 cm), the
+    hand pointing ``grasp.low_pitch`` down with the pads at half its 3 cm height (at the default
+    ``side_low`` they closed over its top edge), and it comes out onto the table."""
+    world.reset(
+        layout(
+            tmp_path, 16001, {"time_machine": 1, "microwave": 0, "counter": 2, "table": 3}, "{id: tape, on: microwave}"
+        )
+    )
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "microwave"), ("open", "microwave"), ("pickup", "tape"))
+    _, R = motion._grip_pose(world)
+    assert world.held == "tape" and motion.grasp_kind == "side" and abs(R[2, 2]) < 0.7  # not pointing down
+    do(world, ("goto", "table"), ("place", "table"))
+    assert world.held is None and ("on", "tape", "table") in world.predicates()
+
+
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
     """The side grip of a deep object is moved towards the hand (at most ``side_depth`` of it behind
     the grip); the footed cup is taken across its foot, so that shift closed the fingers 5 cm in front

@@ -95,6 +95,7 @@ physics:
     side_high: 0.05       # half-thickness over the board) and at most
     side_min_lift: 0.012  # m the hand must rise in the side grasp's probe lift (the object then follows it)
     side_pitch: 15        # degrees the side grasp's hand points down from level (its forearm clears the board)
+    low_pitch: 30         # ... in a box, for a thing lower than twice side_low (a tape, a lemon), taken at half its height
     side_depth: 0.03      # m of a deep object behind the side grip at most (the palm is 4 cm behind it)
     hand_half: 0.1        # m: half the hand's length along the fingers' closing line (a ring's wall is
     hand_clearance: 0.04  # pinched where nothing stands higher than this above the grip under either end)
@@ -108,6 +109,7 @@ physics:
                           # links above the pads first, the pads 3.7 cm apart on it, and it slipped (seed 62)
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
     max_width: 0.072      # m: widest side the open fingers (0.08) go around
+    ring_max_width: 0.078 # ... for a ring taken from the side in a box (a tape, an octagon 7.0 to 7.7 cm across)
     width_slack: 0.025    # m: a side this much wider than the narrowest is taken where the hand clears its neighbours
     min_opening: 0.004    # m: fingers closer than this have missed (nothing between them)
     stop_short: 0.08      # m: a hand this far from the grasp point when it stops is not closed (TargetOutOfRange):
