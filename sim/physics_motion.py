@@ -1375,24 +1375,36 @@ class PhysicsMotion(Motion):
         along the button's travel within ``toggle.stance_angle`` (from a pose that only missed the
         neighbour, 40 degrees off, the tilted hand met the panel beside the button). False when there
         is none."""
+        travel = world.d.xaxis[world.m.joint(joint).id].copy()  # the button is pushed along its slide
+        return self._switch_stance(world, fixture, world.d.site(site).xpos.copy(), site, travel)
+
+    def _switch_stance(
+        self,
+        world: World,
+        fixture: str,
+        target: np.ndarray,
+        label: str,
+        travel: np.ndarray | None = None,
+        past: float = 0.0,
+    ) -> bool:
+        """``_press_stance`` for a switch at ``target`` (``travel``: along which it is pushed; None: no
+        such constraint, as for the lamp's pole), the IK also reaching ``past`` m beyond it."""
         tc = self.pc(world)["toggle"]
-        target = world.d.site(site).xpos.copy()
         spots = self._stance_spots(world, fixture, target)
         doors = door_segments(world)
         own = {int(world.env.fixture_body_ids[fixture])}
-        travel = world.d.xaxis[world.m.joint(joint).id].copy()  # the button is pushed along its slide
         cos_max = math.cos(math.radians(float(tc["stance_angle"])))
         for x, y in spots:
             yaw = math.atan2(target[1] - y, target[0] - x)
-            if math.cos(yaw) * travel[0] + math.sin(yaw) * travel[1] < cos_max:
+            if travel is not None and math.cos(yaw) * travel[0] + math.sin(yaw) * travel[1] < cos_max:
                 continue
             if footprint_check(world, yaw, doors)(x, y) is not None or footprint_overlap(world, x, y, yaw) > 0:
                 continue
             f = np.array([math.cos(yaw), math.sin(yaw), 0.0])
             pre = target - f * tc["pre_distance"]
             pose = (float(x), float(y), float(yaw))
-            if self._reaches(world, [(pre, f), (target, f)], pose) and not self._posture_hits(
-                world, target, f, site, None, pose=pose, roll=False, ignore=own
+            if self._reaches(world, [(pre, f), (target + f * past, f)], pose) and not self._posture_hits(
+                world, target, f, label, None, pose=pose, roll=False, ignore=own
             ):
                 self._go(world, pose)
                 return True
@@ -2878,8 +2890,12 @@ class PhysicsMotion(Motion):
         if pressed[0] < tc["travel_fraction"] * travel and not touched[0]:
             raise Failure("TargetOutOfRange", f"the fingertip did not push {site} in ({pressed[0]:.3f} m)")
 
-    def reach(self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None) -> None:
-        """Send the gripper to ``point``: touch a switch (closed fingertips), or hold the held object over it."""
+    def reach(
+        self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None, fixture: str | None = None
+    ) -> None:
+        """Send the gripper to ``point``: touch a switch (closed fingertips), or hold the held object over
+        it. A switch out of reach where the base stands (``fixture`` given) is touched from a stance in
+        front of it (``_switch_stance``), the hand along the base's new heading."""
         tc = self.pc(world)["toggle"]
         home = np.array(world.base_pose()[:2])
         held = world.held
@@ -2900,10 +2916,22 @@ class PhysicsMotion(Motion):
             if not ok:
                 raise Failure("TargetOutOfRange", f"the {held} did not get {label}")
             return
-        self._plan(world, point, axis, label)
-        self._grip = 1.0
         z = axis if axis is not None else facing(world)
-        self._joint_reach(world, point - z * tc["pre_distance"], axis, f"before {label}")
+        standing = False  # the arm reaches the point before the switch and the switch, the base standing
+        if fixture is not None:
+            # the lamp in a corner slot: the IK rolled the base back 2 cm for the point before its pole,
+            # and the pole was then 2-6 cm out of reach (Table 4 toggle_device-002, -020, -024, -026):
+            # from where the base stands, or else a stance, with no roll; either with ``toggle.push``
+            # to spare past the switch (the base, standing, still drifted 1-3 cm under the arm's swing)
+            far = point + z * tc["push"]
+            standing = self._reaches(world, [(point - z * tc["pre_distance"], z), (far, z)])
+            if not standing and self._switch_stance(world, fixture, point, label, past=tc["push"]):
+                axis = z = facing(world)  # as the base stopped there (the roll as before if it is short)
+                far = point + z * tc["push"]
+                standing = self._reaches(world, [(point - z * tc["pre_distance"], z), (far, z)])
+        self._plan(world, point, axis, label, roll=not standing)
+        self._grip = 1.0
+        self._joint_reach(world, point - z * tc["pre_distance"], axis, f"before {label}", roll=not standing)
         touched = [False]
 
         def touch() -> bool:  # the fingertips on the switch's fixture (a contact near the point)

@@ -127,8 +127,11 @@ class Motion(ABC):
     def press(self, world: World, joint: str, travel: float, site: str) -> None: ...
 
     @abstractmethod
-    def reach(self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None) -> None:
-        """Send the gripper to ``point`` and back (a switch, a reach over a sink or a bowl)."""
+    def reach(
+        self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None, fixture: str | None = None
+    ) -> None:
+        """Send the gripper to ``point`` and back (a switch, a reach over a sink or a bowl); ``fixture``:
+        the switch's, for a stance in front of it where the base stands out of reach."""
 
 
 class FastMotion(Motion):
@@ -182,7 +185,9 @@ class FastMotion(Motion):
             pos - np.asarray(world.cfg["robot"]["carry_offset"]) - np.array([0, 0, st.object_extent(world, obj).bottom])
         )
 
-    def reach(self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None) -> None:
+    def reach(
+        self, world: World, point: np.ndarray, label: str, axis: np.ndarray | None = None, fixture: str | None = None
+    ) -> None:
         home = world.base_pose()
         self._strict(world, point, axis, label)
         self._home(world, home)
@@ -537,7 +542,7 @@ class Toggle(Skill):
             st.set_display(world, target, False)
             return f"{target} ran" + (f" on {changed}" if changed else " empty or open"), None
         if target in ("lamp", "sink"):  # their switch: the lamp's pole, the tap
-            self.motion.reach(world, world.target_point(target), f"the {target}'s switch", facing(world))
+            self.motion.reach(world, world.target_point(target), f"the {target}'s switch", facing(world), target)
         if target == "lamp":
             st.set_lamp(world, not st.lamp_on(world))
             world.settle()

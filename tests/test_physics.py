@@ -695,6 +695,17 @@ def test_a_button_is_pressed_from_a_stance_where_the_arm_misses_the_neighbour(wo
         world.reset(world.spec_path)
 
 
+def test_the_lamp_in_a_corner_is_switched_from_a_stance_that_reaches_its_pole_standing(world, tmp_path):
+    """Table 4 toggle_device-002 (seed 7002: the lamp in corner slot 12 between the fuse box and the
+    fridge): the goto stops 0.28 m short of the approach pose in the corner, the IK rolled the base
+    back 2 cm for the point before the pole and the pole was then out of reach ("the arm cannot reach
+    the lamp's switch (0.02-0.06 m short)", 4 of toggle_device's 5 failures). Now the base stands: where
+    it is if the arm reaches the pole with ``toggle.push`` to spare, else at a stance in front of it."""
+    world.reset(layout(tmp_path, 7002, {"lamp": 12, "fuse_box": 6, "fridge": 2, "table": 7}))
+    do(world, ("goto", "lamp"), ("toggle", "lamp"))
+    assert st.lamp_on(world)
+
+
 def test_the_tap_is_switched_by_its_lever_from_where_the_base_stands(world):
     """The tap's switch is the lever on its spout, in reach of a base stopped at the sink's front (the
     post's top, 0.54 m behind that front, was 5 cm out of reach in every sink mission of Table 4)."""
