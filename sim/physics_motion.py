@@ -2917,25 +2917,39 @@ class PhysicsMotion(Motion):
                 raise Failure("TargetOutOfRange", f"the {held} did not get {label}")
             return
         z = axis if axis is not None else facing(world)
+        site = point  # the switch itself: a touch near it counts
         standing = False  # the arm reaches the point before the switch and the switch, the base standing
         if fixture is not None:
             # the lamp in a corner slot: the IK rolled the base back 2 cm for the point before its pole,
             # and the pole was then 2-6 cm out of reach (Table 4 toggle_device-002, -020, -024, -026):
             # from where the base stands, or else a stance, with no roll; either with ``toggle.push``
-            # to spare past the switch (the base, standing, still drifted 1-3 cm under the arm's swing)
-            far = point + z * tc["push"]
-            standing = self._reaches(world, [(point - z * tc["pre_distance"], z), (far, z)])
-            if not standing and self._switch_stance(world, fixture, point, label, past=tc["push"]):
+            # to spare past the switch (the base, standing, still drifted 1-3 cm under the arm's swing).
+            # A touch counts within ``toggle.touch_radius`` of the switch: the pole may be touched up to
+            # ``toggle.switch_rise`` above it (the arm reaches further out higher up)
+            rises = np.arange(0.0, float(tc["switch_rise"]) + 1e-9, 0.03)
+
+            def aim(margin: float) -> np.ndarray | None:  # the lowest point on the pole reached standing
+                for dz in rises:
+                    p = site + np.array([0.0, 0.0, float(dz)])
+                    if self._reaches(world, [(p - z * tc["pre_distance"], z), (p + z * margin, z)]):
+                        return p
+                return None
+
+            found = aim(tc["push"])
+            if found is None and self._switch_stance(world, fixture, site, label, past=tc["push"]):
                 axis = z = facing(world)  # as the base stopped there (the roll as before if it is short)
-                far = point + z * tc["push"]
-                standing = self._reaches(world, [(point - z * tc["pre_distance"], z), (far, z)])
+                found = aim(tc["push"])
+            if found is None:  # nowhere with the margin (the base cannot get nearer): without it
+                found = aim(0.0)
+            standing = found is not None
+            point = site if found is None else found
         self._plan(world, point, axis, label, roll=not standing)
         self._grip = 1.0
         self._joint_reach(world, point - z * tc["pre_distance"], axis, f"before {label}", roll=not standing)
         touched = [False]
 
         def touch() -> bool:  # the fingertips on the switch's fixture (a contact near the point)
-            touched[0] = touched[0] or self._hand_contact_near(world, point, tc["touch_radius"])
+            touched[0] = touched[0] or self._hand_contact_near(world, site, tc["touch_radius"])
             return touched[0]
 
         self._joint_reach(world, point, axis, label, roll=False, speed=tc["joint_speed"], stop=touch)

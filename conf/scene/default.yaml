@@ -185,6 +185,7 @@ physics:
     joint_speed: 0.3      # rad/s of the joint-space push
     stance_angle: 30      # degrees: a stance taken to press a button (the arm met a neighbour) faces along its travel within this
     touch_radius: 0.08    # m: a fingertip contact this near a switch point counts as a touch
+    switch_rise: 0.06     # m above the lamp's switch point its pole may be touched (a reach out of the corner)
     travel_fraction: 0.5  # of the button's travel that counts as pressed
     hold_steps: 10        # control steps over a pour / fill / clean target
     over_tolerance: 0.05  # m: the held object is "over" the target within this
