@@ -208,7 +208,8 @@ def failure_class(mission: dict[str, Any]) -> str:
     if not bad:
         return f"no failed step, unmet {mission.get('unmet', [])[:1]}"
     s = bad[-1]
-    msg = re.sub(r"_\d+\b", "", re.sub(r"[-+]?\d+(\.\d+)?", "#", s.get("message", "")))
+    # the suffixes first: blanked to "#" first, "cup_2" would stay "cup_#"
+    msg = re.sub(r"[-+]?\d+(\.\d+)?", "#", re.sub(r"_\d+\b", "", s.get("message", "")))
     return f"{s.get('action', '?')}: {s['status']} ({msg})"
 
 

@@ -1661,7 +1661,9 @@ class PhysicsMotion(Motion):
         loc = st.location_of(world, obj)
         if loc is None or loc[1] not in gc.get("side_under", []):
             return None
-        if instance_symbol(obj) in RINGS and loc[1] not in self.pc(world)["place"].get("regrasp_in", []):
+        ring = instance_symbol(obj) in RINGS
+        boxed = loc[1] in self.pc(world)["place"].get("regrasp_in", [])
+        if ring and not boxed:
             return None
         reg = st.fixture_region(world, loc[1])
         if reg is None:
@@ -1671,8 +1673,7 @@ class PhysicsMotion(Motion):
         if ceiling is None or ceiling - top_point[2] >= gc["side_below"]:
             return None
         inward, u = self._inward(reg)
-        wide = gc["ring_max_width"] if instance_symbol(obj) in RINGS else None
-        point = self._side_point(world, obj, inward, u, max_width=wide)
+        point = self._side_point(world, obj, inward, u, max_width=gc["ring_max_width"] if ring else None)
         if point is None:
             return None
         if reg.half[1] - abs(float(reg.local(point)[1])) < gc["side_room"]:
@@ -1680,7 +1681,7 @@ class PhysicsMotion(Motion):
         pitch = None
         pts = self._corners(world, obj)
         bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
-        if loc[1] in self.pc(world)["place"].get("regrasp_in", []) and height < 2 * gc["side_low"]:
+        if boxed and height < 2 * gc["side_low"]:
             # in a box, lower than the pads go over its floor with the hand pointing ``grasp.side_pitch``
             # down (a tape: they closed over its top edge; a lemon, 4 cm high: above its equator, and it
             # slipped): pointing ``grasp.low_pitch`` down, the palm clears the floor with the pads at
