@@ -4,6 +4,8 @@
         [--backend oracle] [--vision-dir DIR] [--types pickup_deliver ...] [--per-type 30] [--seed 5000] [--first N]
     python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...] [--common]
         [--failures] [--classes]
+    python benchmarks/table4_runs.py rerun --from benchmarks/results/physics_oracle --out benchmarks/results/B \
+        --targets microwave time_machine [--types ...]
 
 ``run`` generates the suite (``beast missions --make-suite``: the same seeds give the same file, so it
 is not kept; the checkpoint's content hash catches a suite that changed) and runs it one mission
@@ -24,6 +26,16 @@ the failed steps by status, for one or more OUT directories side by side with th
 what ended them (the last failed step, its numbers and instance suffixes blanked), largest first.
 A type not yet complete is "running" while a ``run`` on this machine is at it (its process is
 alive; ``suites/<type>.running`` says which), else "stopped".
+
+``rerun`` measures a change without running the whole suite again: it runs, at this checkout's code,
+only the missions of a finished run (``--from``, its complete types) with a step on one of
+``--targets`` (or on an object its scene puts on or in one), into ``--out``, whose ``rerun.json`` says
+which; ``table`` reads that directory as the run with those missions in place of its own. That is
+the same result as a full run where the change touches only those missions' code paths: a physics
+mission that takes the same path runs the same (four missions re-run at a later commit repeated
+every step and message of the earlier run, numbers included: docs/BENCHMARKS.md, session 28).
+Which targets a change touches is the user's call; one rerun per core, other ``--types``, may share
+an ``--out``.
 """
 
 from __future__ import annotations
@@ -56,18 +68,51 @@ from runtime.agent.missions import (  # noqa: E402
     read_suite,
     write_suite,
 )
+from sim.files import atomic_write_text  # noqa: E402
 from sim.skills import OK  # noqa: E402
 
 PAPER_TABLE4 = ROOT / "conf" / "reference" / "paper_table4.yaml"
 
 
 def finished(out: Path, mtype: str) -> tuple[list[dict[str, Any]], bool]:
-    """The missions of ``mtype`` that have run under ``out``, and whether the type is complete."""
+    """The missions of ``mtype`` that have run under ``out``, and whether the type is complete.
+
+    For a ``rerun`` directory: the run it re-runs, each re-run mission in place of that run's (the
+    rest as they ran there); complete when that run's type is and every chosen mission has re-run."""
+    base = _rerun_of(out)
+    if base is not None:
+        rows, complete = finished(base, mtype)
+        again = {r["id"]: r for r in _own(out, mtype)[0]}
+        chosen = set(json.loads((out / "rerun.json").read_text())["chosen"].get(mtype, []))
+        return [again.get(r["id"], r) for r in rows], complete and chosen <= set(again)
+    return _own(out, mtype)
+
+
+def _own(out: Path, mtype: str) -> tuple[list[dict[str, Any]], bool]:
+    """The missions of ``mtype`` run into ``out`` itself, and whether its suite there is complete."""
     done = out / mtype / "missions.jsonl"
     if done.is_file():
         return [json.loads(x) for x in done.read_text().splitlines() if x.strip()], True
     part = Checkpoint(out / mtype, {}).path
     return (Checkpoint.read(part)[1] if part.is_file() else []), False
+
+
+def _rerun_of(out: Path) -> Path | None:
+    """The results directory that ``out`` re-runs missions of (its rerun.json), or None."""
+    f = out / "rerun.json"
+    return (out / json.loads(f.read_text())["from"]).resolve() if f.is_file() else None
+
+
+def touches(mission: dict[str, Any], scene: dict[str, Any], targets: set[str]) -> bool:
+    """Whether a mission's transcript has a step on one of ``targets`` (fixtures, objects, ``lamp``), or
+    on an object that its scene puts on or in one of them (taken from an open microwave, the mission
+    never names the microwave)."""
+    inside = {o["id"] for o in scene.get("objects", []) if o.get("on") in targets or o.get("under") in targets}
+    return any(
+        s.get("target") in targets or s.get("target") in inside
+        for turn in mission.get("transcript", [])
+        for s in turn.get("steps", [])
+    )
 
 
 def _git(*args: str) -> str:
@@ -101,9 +146,10 @@ def suites(out: Path, per_type: int, seed: int) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from runtime.cli import main as beast
-
     out = Path(args.out)
+    if _rerun_of(out) is not None:
+        print(f"table4_runs: error: {out} is a rerun; go on with it with `table4_runs.py rerun`", file=sys.stderr)
+        return 2
     bundle = Path(args.bundle)
     if not bundle.is_dir():
         print(
@@ -155,35 +201,133 @@ def run(args: argparse.Namespace) -> int:
         if args.first and len(rows) >= args.first:
             print(f"table4_runs: {t} has {len(rows)} of {n} missions (--first {args.first}); skipped", file=sys.stderr)
             continue
-        log = {
-            "type": t,
-            "started": datetime.datetime.now().isoformat(timespec="seconds"),
-            "missions_before": len(rows),
-            "of": n,
-            "commit": _git("rev-parse", "--short", "HEAD"),
-            "dirty": bool(_git("status", "--porcelain", "--untracked-files=no")),
-            "bundle": bundle_id(bundle),
-            "suite_sha256": sha,
-        }
-        with (out / "runs.jsonl").open("a") as fh:
-            fh.write(json.dumps(log) + "\n")
-        argv = ["missions", "--file", str(sdir / f"{t}.jsonl"), "--out", str(out / t), "--resume"]
-        argv += ["--backend", args.backend, "--fidelity", args.fidelity, "--bundle", str(bundle)]
-        if args.vision_dir:
-            argv += ["--vision-dir", args.vision_dir]
-        if args.first:
-            argv += ["--stop-after", str(args.first - len(rows))]
+        stop = args.first - len(rows) if args.first else None
         what = f"up to {args.first}" if args.first else "the rest"
         print(f"table4_runs: {t}: {len(rows)} of {n} missions done, running {what}", file=sys.stderr)
-        mark = sdir / f"{t}.running"  # in the git-ignored suites folder: `table` tells running from stopped
-        mark.write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname()}))
-        try:
-            beast(argv)
-        except SystemExit as e:  # the CLI exits; 0 is a finished type, anything else stops the run
-            if e.code not in (0, None):
-                return int(e.code) if isinstance(e.code, int) else 2
-        finally:
-            mark.unlink(missing_ok=True)
+        code = _run_type(out, t, sdir / f"{t}.jsonl", sha, len(rows), n, bundle, args, stop)
+        if code:
+            return code
+    return 0
+
+
+def _run_type(
+    out: Path,
+    t: str,
+    suite: Path,
+    sha: str,
+    before: int,
+    n: int,
+    bundle: Path,
+    args: argparse.Namespace,
+    stop: int | None = None,
+) -> int:
+    """Run (or go on with) the missions of ``suite`` into ``out/t`` (``beast missions --resume``),
+    logged in runs.jsonl under the full suite's ``sha``; ``stop``: at most this many more."""
+    from runtime.cli import main as beast
+
+    log = {
+        "type": t,
+        "started": datetime.datetime.now().isoformat(timespec="seconds"),
+        "missions_before": before,
+        "of": n,
+        "commit": _git("rev-parse", "--short", "HEAD"),
+        "dirty": bool(_git("status", "--porcelain", "--untracked-files=no")),
+        "bundle": bundle_id(bundle),
+        "suite_sha256": sha,
+    }
+    with (out / "runs.jsonl").open("a") as fh:
+        fh.write(json.dumps(log) + "\n")
+    argv = ["missions", "--file", str(suite), "--out", str(out / t), "--resume"]
+    argv += ["--backend", args.backend, "--fidelity", args.fidelity, "--bundle", str(bundle)]
+    if args.vision_dir:
+        argv += ["--vision-dir", args.vision_dir]
+    if stop:
+        argv += ["--stop-after", str(stop)]
+    mark = suite.parent / f"{t}.running"  # in the git-ignored suites folder: `table` tells running from stopped
+    mark.write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname()}))
+    try:
+        beast(argv)
+    except SystemExit as e:  # the CLI exits; 0 is a finished type, anything else stops the run
+        if e.code not in (0, None):
+            return int(e.code) if isinstance(e.code, int) else 2
+    finally:
+        mark.unlink(missing_ok=True)
+    return 0
+
+
+def rerun(args: argparse.Namespace) -> int:
+    """Run again, at this checkout's code, the missions of a finished run that touch ``--targets``,
+    into ``--out`` (which ``table`` reads as that run with these missions in place of its own)."""
+    base, out, bundle = Path(args.from_dir), Path(args.out), Path(args.bundle)
+
+    def fail(msg: str) -> int:
+        print(f"table4_runs: error: {msg}", file=sys.stderr)
+        return 2
+
+    if not (base / "run.json").is_file():
+        return fail(f"{base} holds no run (no run.json); `table4_runs.py run --out {base}` makes one")
+    if _rerun_of(base) is not None:
+        return fail(f"{base} is itself a rerun; re-run from the run it re-runs ({_rerun_of(base)})")
+    if not bundle.is_dir():
+        return fail(f"no runtime bundle at {bundle}; run `beast-pipeline` (make demo) first")
+    types = args.types or list(MISSION_TYPES)
+    bad = [t for t in types if t not in MISSION_TYPES]
+    if bad:
+        return fail(f"unknown mission type {bad[0]!r}; choose from {', '.join(MISSION_TYPES)}")
+    partial = [t for t in types if not finished(base, t)[1]]
+    if partial:
+        return fail(f"{base}'s {partial[0]} is not complete; finish it first, or leave it out with --types")
+    settings = json.loads((base / "run.json").read_text())
+    vision = Path(args.vision_dir).name if args.vision_dir else None
+    if vision != settings.get("vision"):
+        return fail(f"{base} ran with vision weights {settings.get('vision')!r}; pass --vision-dir for those")
+    how = argparse.Namespace(backend=settings["backend"], fidelity=settings["fidelity"], vision_dir=args.vision_dir)
+    spec = {"from": os.path.relpath(base.resolve(), out.resolve()), "targets": sorted(set(args.targets))}
+    have = json.loads((out / "rerun.json").read_text()) if (out / "rerun.json").is_file() else None
+    if have is not None and {k: have.get(k) for k in spec} != spec:
+        return fail(f"{out} re-runs {have.get('from')} for {have.get('targets')}; use another --out")
+    if have is None and out.exists() and any(out.iterdir()):
+        return fail(f"{out} is not empty and not a rerun; use another --out")
+    sdir = suites(base, settings["per_type"], settings["seed"])
+    # chosen over every complete type, whatever --types says: two reruns into one --out (one per
+    # core, other types) write the same rerun.json
+    chosen: dict[str, list[str]] = {}
+    picked: dict[str, list[str]] = {}
+    for t in [t for t in MISSION_TYPES if finished(base, t)[1]]:
+        sha = hashlib.sha256((sdir / f"{t}.jsonl").read_bytes()).hexdigest()
+        if {r.get("suite_sha256") for r in _runs(base) if r["type"] == t} - {None} - {sha}:
+            return fail(
+                f"the {t} suite generated now is not the one {base} ran (the scene or mission sampler "
+                "changed since): the same ids are other missions, so there is nothing to re-run"
+            )
+        lines = [x for x in (sdir / f"{t}.jsonl").read_text().splitlines() if x.strip()]
+        scene = {m["id"]: m["scene"] for m in map(json.loads, lines)}
+        ids = {r["id"] for r in finished(base, t)[0] if touches(r, scene[r["id"]], set(spec["targets"]))}
+        picked[t] = [x for x in lines if json.loads(x)["id"] in ids]  # as written: the suite's own lines
+        chosen[t] = [json.loads(x)["id"] for x in picked[t]]
+    (out / "suites").mkdir(parents=True, exist_ok=True)
+    (out / "suites" / ".gitignore").write_text("*\n")
+    atomic_write_text(out / "run.json", json.dumps(settings, indent=1) + "\n")
+    atomic_write_text(out / "rerun.json", json.dumps({**spec, "chosen": chosen}, indent=1) + "\n")
+    print(
+        f"table4_runs: re-running {sum(len(picked[t]) for t in types)} missions of {base} that touch "
+        f"{', '.join(spec['targets'])}: " + ", ".join(f"{t} {len(picked[t])}" for t in types),
+        file=sys.stderr,
+    )
+    for t in types:
+        if not picked[t]:
+            continue
+        sub = out / "suites" / f"{t}.jsonl"
+        atomic_write_text(sub, "".join(x + "\n" for x in picked[t]))
+        rows, complete = _own(out, t)
+        if complete:
+            print(f"table4_runs: {t}: its {len(rows)} re-runs are done; skipped", file=sys.stderr)
+            continue
+        print(f"table4_runs: {t}: {len(rows)} of {len(picked[t])} re-run", file=sys.stderr)
+        sha = hashlib.sha256((sdir / f"{t}.jsonl").read_bytes()).hexdigest()
+        code = _run_type(out, t, sub, sha, len(rows), len(picked[t]), bundle, how)
+        if code:
+            return code
     return 0
 
 
@@ -276,10 +420,20 @@ def table(args: argparse.Namespace) -> int:
     for o, (_ok, n, secs), f in zip(outs, totals, fails, strict=True):
         if n:
             print(f"\n{o.name}: {n} missions, {secs / n:.1f} s per mission")
-            runs = _runs(o)
-            commits = sorted({f"{r['commit']}{'+dirty' if r['dirty'] else ''} (bundle {r['bundle']})" for r in runs})
-            if commits:
-                print(f"  ran at: {', '.join(commits)}")
+            base = _rerun_of(o)
+            for label, d in ([("the rest ran at", base)] if base else []) + [("re-ran at" if base else "ran at", o)]:
+                runs = _runs(d)
+                commits = sorted(
+                    {f"{r['commit']}{'+dirty' if r['dirty'] else ''} (bundle {r['bundle']})" for r in runs}
+                )
+                if commits:
+                    print(f"  {label}: {', '.join(commits)}")
+            if base:
+                spec = json.loads((o / "rerun.json").read_text())
+                print(
+                    f"  re-runs {sum(len(v) for v in spec['chosen'].values())} missions of {base.name} "
+                    f"(those touching {', '.join(spec['targets'])}); the rest as they ran there"
+                )
             if f:
                 print("  failed steps in failed missions: " + ", ".join(f"{k} x{v}" for k, v in f.most_common(8)))
     if args.classes:
@@ -323,6 +477,15 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--per-type", type=int, default=30)
     r.add_argument("--seed", type=int, default=5000)
     r.add_argument("--first", type=int, default=0, help="run each type up to its first N missions (0: all)")
+    e = sub.add_parser("rerun", help="run again the missions of a finished run that touch some fixtures or objects")
+    e.add_argument("--from", dest="from_dir", required=True, help="the results directory of the run to re-run from")
+    e.add_argument("--out", required=True, help="results directory for the re-runs (commit it to keep them)")
+    e.add_argument(
+        "--targets", nargs="+", required=True, help="fixtures / objects: missions with a step on one are re-run"
+    )
+    e.add_argument("--types", nargs="+", help="mission types, in this order (default: all)")
+    e.add_argument("--bundle", default=str(ROOT / "artifacts" / "runtime"), help="runtime bundle")
+    e.add_argument("--vision-dir", help="maskrcnn weights (those the run re-run from used)")
     t = sub.add_parser("table", help="print what has run so far")
     t.add_argument("--out", nargs="+", required=True, help="results directories, one column each")
     t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")
@@ -330,7 +493,7 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--common", action="store_true", help="count only the missions every --out has run")
     args = ap.parse_args(argv)
     try:
-        return run(args) if args.cmd == "run" else table(args)
+        return {"run": run, "rerun": rerun, "table": table}[args.cmd](args)
     except SuiteError as e:  # a damaged checkpoint or suite file
         print(f"table4_runs: error: {e}", file=sys.stderr)
         return 2

@@ -572,3 +572,57 @@ def test_first_per_type_keeps_suite_order():
     rows.insert(1, rows.pop())  # a type's missions need not be together
     kept = _first_per_type(rows, 2)
     assert [r["id"] for r in kept] == ["heat_deliver-0", "find_hidden-2", "heat_deliver-1", "find_hidden-0"]
+
+
+def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_runs(tiny_bundle, tmp_path):
+    """``table4_runs.py rerun``: the missions of a finished run with a step on the microwave run again,
+    and ``table`` reads the rerun directory as that run with them in place of its own."""
+    script = ["benchmarks/table4_runs.py"]
+    a, b = tmp_path / "a", tmp_path / "b"
+    types = ["--types", "heat_deliver", "toggle_device"]
+    res = run_cli(
+        [
+            *script,
+            "run",
+            "--out",
+            str(a),
+            "--fidelity",
+            "fast",
+            "--per-type",
+            "2",
+            *types,
+            "--bundle",
+            str(tiny_bundle),
+        ],
+        ROOT,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    base = {t: [json.loads(x) for x in (a / t / "missions.jsonl").read_text().splitlines()] for t in types[1:]}
+    want = {
+        t: sorted(r["id"] for r in rows if any(s["target"] == "microwave" for u in r["transcript"] for s in u["steps"]))
+        for t, rows in base.items()
+    }
+    assert want["heat_deliver"]  # heating goes to the microwave
+    args = [*script, "rerun", "--from", str(a), "--out", str(b), "--bundle", str(tiny_bundle)]
+    res = run_cli([*args, "--targets", "microwave", *types], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    chosen = json.loads((b / "rerun.json").read_text())["chosen"]
+    assert {t: sorted(v) for t, v in chosen.items()} == want
+    for t in types[1:]:  # only the chosen ones ran into b
+        ran = (
+            sorted(json.loads(x)["id"] for x in (b / t / "missions.jsonl").read_text().splitlines()) if want[t] else []
+        )
+        assert ran == want[t]
+    res = run_cli([*script, "table", "--out", str(a), str(b), "--common"], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    heat = next(x for x in res.stdout.splitlines() if x.startswith("| heat_deliver |"))
+    assert heat.count("/2)") == 2  # both columns: both missions (b: the re-run one and a's other)
+    assert "re-runs" in res.stdout and "the rest ran at" in res.stdout
+    # refused, in one line: another target set into b, a plain run into b, a rerun of an unfinished type
+    for argv, message in (
+        ([*args, "--targets", "lamp", *types], "re-runs"),
+        ([*script, "run", "--out", str(b), "--fidelity", "fast", "--bundle", str(tiny_bundle)], "is a rerun"),
+        ([*args, "--targets", "microwave", "--types", "fill_deliver"], "not complete"),
+    ):
+        res = run_cli(argv, ROOT)
+        assert res.returncode == 2 and message in res.stderr.strip().splitlines()[-1], res.stderr[-500:]
