@@ -44,7 +44,8 @@ or pinned, with one exception: the fuse box lever is a detent switch (held where
 - **place** (``release``): the held object goes above the free spot (into a container: in front of
   its opening at the spot's height, then in), is lowered until it touches something, the weld is
   switched off, the gripper opens, the hand retracts. It succeeds only if the object then rests
-  within ``place.rest_tolerance`` of the spot on/in a receptacle, else ``TargetInaccessible``.
+  on/in a receptacle, within ``place.rest_tolerance`` of the spot in height, and in plan that near
+  it or on/in the receptacle the spot is on/in, else ``TargetInaccessible``.
 - **open/close/lever** (``actuate``): the handle is grasped (the same two-finger check, then a
   position-only weld assist to the door, tray or lever body) and the part is moved along its path
   from the joint's axis and origin in the model. A door or drawer carries the robot with it (the
@@ -1935,7 +1936,6 @@ class PhysicsMotion(Motion):
         return np.array([x + ahead * math.cos(yaw), y + ahead * math.sin(yaw)])
 
     def release(self, world: World, obj: str, pos: np.ndarray) -> None:
-        pc = self.pc(world)["place"]
         drop = self._drop(world, obj, pos)
         if drop is not None:
             self._drop_into(world, obj, *drop)
@@ -1944,15 +1944,25 @@ class PhysicsMotion(Motion):
         if regrasp is not None:
             self._regrasp_level(world, obj, pos, *regrasp)
         self._set_down(world, obj, pos, self._entry(world, pos))
+        missed = self.missed_spot(world, obj, pos)
+        if missed is not None:
+            raise Failure("TargetInaccessible", missed)
+
+    def missed_spot(self, world: World, obj: str, pos: np.ndarray) -> str | None:
+        """Why ``obj``, let go, is not placed at the spot ``pos`` (None: it is): it rests on nothing, or
+        higher or lower than ``place.rest_tolerance`` from it, or further off in plan and not on or in
+        what the spot is on or in (a banana turned as it was let go in the microwave, 0.12 m off its
+        spot, a mug 0.16 m: reported as failed, the heat missions did not go on to close and run it;
+        17 such places in the Table 4 run at 3359bb3)."""
+        tol = float(self.pc(world)["place"]["rest_tolerance"])
         rest = st.object_pos(world, obj)
         off_xy = float(np.linalg.norm((rest - pos)[:2]))
         where = st.location_of(world, obj)
-        if where is None or off_xy > pc["rest_tolerance"] or abs(rest[2] - pos[2]) > pc["rest_tolerance"]:
+        aside = off_xy > tol and where != st.location_at(world, pos, obj)
+        if where is None or aside or abs(rest[2] - pos[2]) > tol:
             at = f"{where[0]} the {where[1]}" if where else "on nothing it can rest on"
-            raise Failure(
-                "TargetInaccessible",
-                f"the {obj} came to rest {off_xy:.2f} m beside and {rest[2] - pos[2]:+.2f} m above the spot ({at})",
-            )
+            return f"the {obj} came to rest {off_xy:.2f} m beside and {rest[2] - pos[2]:+.2f} m above the spot ({at})"
+        return None
 
     def _set_down(
         self,

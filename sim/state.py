@@ -247,7 +247,11 @@ def location_of(world: World, obj: str) -> tuple[str, str] | None:
     """(relation, receptacle) for where ``obj`` rests: ("inside", "fridge"), ("on", "table"), ("on", "plate")."""
     if obj == world.held:
         return None
-    p = object_pos(world, obj)
+    return location_at(world, object_pos(world, obj), obj)
+
+
+def location_at(world: World, p: np.ndarray, obj: str) -> tuple[str, str] | None:
+    """:func:`location_of` for ``obj`` were it at ``p`` (its origin there, as it stands now)."""
     e = object_extent(world, obj)
     for other in world.active:  # movable receptacles first: a lemon on a plate on the table is on the plate
         sym = instance_symbol(other)

@@ -144,6 +144,27 @@ def test_pickup_holds_with_both_fingers_and_place_rests_on_the_table(world):
     assert not world.d.eq_active.any()
 
 
+def test_a_thing_let_go_off_its_spot_is_placed_if_it_rests_on_what_the_spot_is_on(world):
+    """``place``: let go, a thing that came to rest more than ``place.rest_tolerance`` off its spot
+    but on or in what the spot is on or in is placed (a banana turned as it was let go in the
+    microwave, 0.12 m off its spot, was reported as failed, 17 times in the Table 4 run at 3359bb3);
+    off the receptacle, or higher or lower than the tolerance, it is not."""
+    world.reset(world.spec_path)
+    motion = world.skills["goto"].motion
+    rest = st_pos(world, "mug").copy()  # standing on the counter, as let go there
+    reg = st.fixture_region(world, "counter")
+    tol = float(world.cfg["physics"]["place"]["rest_tolerance"])
+    shifts = [rest + np.array([dx, dy, 0.0]) for dx, dy in ((0.15, 0), (-0.15, 0), (0, 0.15), (0, -0.15))]
+    aside = next(p for p in shifts if reg.contains(p, margin=0.0))
+    assert float(np.linalg.norm((aside - rest)[:2])) > tol and st.location_at(world, aside, "mug") == ("on", "counter")
+    assert motion.missed_spot(world, "mug", rest) is None
+    assert motion.missed_spot(world, "mug", aside) is None  # 0.15 m off, on the counter all the same
+    far = reg.centre + (aside - rest) * 8  # well off the counter
+    assert st.location_at(world, far, "mug") != ("on", "counter")
+    assert "came to rest" in motion.missed_spot(world, "mug", far)
+    assert "above the spot" in motion.missed_spot(world, "mug", aside + np.array([0.0, 0.0, 2 * tol]))
+
+
 def test_a_plate_is_pinched_at_its_rim_carried_and_set_down_flat(world, tmp_path):
     """A plate is a shallow bowl (a 2.5 cm rim round its floor): the fingers pinch the rim nearest the
     robot, both pads on it, and it is carried and set down lying flat. As a flat 1.2 cm disc it was
