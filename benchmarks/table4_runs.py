@@ -103,16 +103,27 @@ def _rerun_of(out: Path) -> Path | None:
     return (out / json.loads(f.read_text())["from"]).resolve() if f.is_file() else None
 
 
-def touches(mission: dict[str, Any], scene: dict[str, Any], targets: set[str]) -> bool:
+def touches(
+    mission: dict[str, Any], scene: dict[str, Any], targets: set[str], matching: re.Pattern[str] | None = None
+) -> bool:
     """Whether a mission's transcript has a step on one of ``targets`` (fixtures, objects, ``lamp``), or
     on an object that its scene puts on or in one of them (taken from an open microwave, the mission
-    never names the microwave)."""
+    never names the microwave), or (``matching``) a step whose message that pattern finds."""
     inside = {o["id"] for o in scene.get("objects", []) if o.get("on") in targets or o.get("under") in targets}
     return any(
-        s.get("target") in targets or s.get("target") in inside
+        s.get("target") in targets
+        or s.get("target") in inside
+        or (matching is not None and matching.search(s.get("message", "")) is not None)
         for turn in mission.get("transcript", [])
         for s in turn.get("steps", [])
     )
+
+
+def _chosen_by(spec: dict[str, Any]) -> str:
+    """What a rerun.json chose its missions by, in words."""
+    parts = [f"touching {', '.join(spec['targets'])}"] if spec.get("targets") else []
+    parts += [f"with a step message matching {spec['matching']!r}"] if spec.get("matching") else []
+    return "those " + " or ".join(parts)
 
 
 def _git(*args: str) -> str:
@@ -266,8 +277,8 @@ def rerun(args: argparse.Namespace) -> int:
 
     if not (base / "run.json").is_file():
         return fail(f"{base} holds no run (no run.json); `table4_runs.py run --out {base}` makes one")
-    if _rerun_of(base) is not None:
-        return fail(f"{base} is itself a rerun; re-run from the run it re-runs ({_rerun_of(base)})")
+    if not args.targets and not args.matching:
+        return fail("say which missions to re-run: --targets, --matching or both")
     if not bundle.is_dir():
         return fail(f"no runtime bundle at {bundle}; run `beast-pipeline` (make demo) first")
     types = args.types or list(MISSION_TYPES)
@@ -282,27 +293,39 @@ def rerun(args: argparse.Namespace) -> int:
     if vision != settings.get("vision"):
         return fail(f"{base} ran with vision weights {settings.get('vision')!r}; pass --vision-dir for those")
     how = argparse.Namespace(backend=settings["backend"], fidelity=settings["fidelity"], vision_dir=args.vision_dir)
-    spec = {"from": os.path.relpath(base.resolve(), out.resolve()), "targets": sorted(set(args.targets))}
+    try:
+        matching = re.compile(args.matching) if args.matching else None
+    except re.error as e:
+        return fail(f"--matching {args.matching!r} is not a regular expression ({e})")
+    spec = {
+        "from": os.path.relpath(base.resolve(), out.resolve()),
+        "targets": sorted(set(args.targets or [])),
+        "matching": args.matching,
+    }
+
     have = json.loads((out / "rerun.json").read_text()) if (out / "rerun.json").is_file() else None
     if have is not None and {k: have.get(k) for k in spec} != spec:
         return fail(f"{out} re-runs {have.get('from')} for {have.get('targets')}; use another --out")
     if have is None and out.exists() and any(out.iterdir()):
         return fail(f"{out} is not empty and not a rerun; use another --out")
-    sdir = suites(base, settings["per_type"], settings["seed"])
+    root = base  # the run the chain of reruns starts from: its suite (a rerun's own is a subset)
+    while _rerun_of(root) is not None:
+        root = _rerun_of(root)
+    sdir = suites(root, settings["per_type"], settings["seed"])
     # chosen over every complete type, whatever --types says: two reruns into one --out (one per
     # core, other types) write the same rerun.json
     chosen: dict[str, list[str]] = {}
     picked: dict[str, list[str]] = {}
     for t in [t for t in MISSION_TYPES if finished(base, t)[1]]:
         sha = hashlib.sha256((sdir / f"{t}.jsonl").read_bytes()).hexdigest()
-        if {r.get("suite_sha256") for r in _runs(base) if r["type"] == t} - {None} - {sha}:
+        if {r.get("suite_sha256") for r in _runs(root) if r["type"] == t} - {None} - {sha}:
             return fail(
-                f"the {t} suite generated now is not the one {base} ran (the scene or mission sampler "
+                f"the {t} suite generated now is not the one {root} ran (the scene or mission sampler "
                 "changed since): the same ids are other missions, so there is nothing to re-run"
             )
         lines = [x for x in (sdir / f"{t}.jsonl").read_text().splitlines() if x.strip()]
         scene = {m["id"]: m["scene"] for m in map(json.loads, lines)}
-        ids = {r["id"] for r in finished(base, t)[0] if touches(r, scene[r["id"]], set(spec["targets"]))}
+        ids = {r["id"] for r in finished(base, t)[0] if touches(r, scene[r["id"]], set(spec["targets"]), matching)}
         picked[t] = [x for x in lines if json.loads(x)["id"] in ids]  # as written: the suite's own lines
         chosen[t] = [json.loads(x)["id"] for x in picked[t]]
     (out / "suites").mkdir(parents=True, exist_ok=True)
@@ -310,8 +333,8 @@ def rerun(args: argparse.Namespace) -> int:
     atomic_write_text(out / "run.json", json.dumps(settings, indent=1) + "\n")
     atomic_write_text(out / "rerun.json", json.dumps({**spec, "chosen": chosen}, indent=1) + "\n")
     print(
-        f"table4_runs: re-running {sum(len(picked[t]) for t in types)} missions of {base} that touch "
-        f"{', '.join(spec['targets'])}: " + ", ".join(f"{t} {len(picked[t])}" for t in types),
+        f"table4_runs: re-running {sum(len(picked[t]) for t in types)} missions of {base} ({_chosen_by(spec)}): "
+        + ", ".join(f"{t} {len(picked[t])}" for t in types),
         file=sys.stderr,
     )
     for t in types:
@@ -421,8 +444,14 @@ def table(args: argparse.Namespace) -> int:
         if n:
             print(f"\n{o.name}: {n} missions, {secs / n:.1f} s per mission")
             base = _rerun_of(o)
-            for label, d in ([("the rest ran at", base)] if base else []) + [("re-ran at" if base else "ran at", o)]:
-                runs = _runs(d)
+            above = []  # the runs this one re-runs missions of, and theirs
+            while (above[-1] if above else o) is not None:
+                above.append(_rerun_of(above[-1] if above else o))
+            ancestors = [d for d in above if d is not None]
+            for label, dirs in ([("the rest ran at", ancestors)] if base else []) + [
+                ("re-ran at" if base else "ran at", [o])
+            ]:
+                runs = [r for d in dirs for r in _runs(d)]
                 commits = sorted(
                     {f"{r['commit']}{'+dirty' if r['dirty'] else ''} (bundle {r['bundle']})" for r in runs}
                 )
@@ -432,7 +461,7 @@ def table(args: argparse.Namespace) -> int:
                 spec = json.loads((o / "rerun.json").read_text())
                 print(
                     f"  re-runs {sum(len(v) for v in spec['chosen'].values())} missions of {base.name} "
-                    f"(those touching {', '.join(spec['targets'])}); the rest as they ran there"
+                    f"({_chosen_by(spec)}); the rest as they ran there"
                 )
             if f:
                 print("  failed steps in failed missions: " + ", ".join(f"{k} x{v}" for k, v in f.most_common(8)))
@@ -480,9 +509,8 @@ def main(argv: list[str] | None = None) -> int:
     e = sub.add_parser("rerun", help="run again the missions of a finished run that touch some fixtures or objects")
     e.add_argument("--from", dest="from_dir", required=True, help="the results directory of the run to re-run from")
     e.add_argument("--out", required=True, help="results directory for the re-runs (commit it to keep them)")
-    e.add_argument(
-        "--targets", nargs="+", required=True, help="fixtures / objects: missions with a step on one are re-run"
-    )
+    e.add_argument("--targets", nargs="+", help="fixtures / objects: missions with a step on one are re-run")
+    e.add_argument("--matching", help="a regular expression: missions with a step message it finds are re-run too")
     e.add_argument("--types", nargs="+", help="mission types, in this order (default: all)")
     e.add_argument("--bundle", default=str(ROOT / "artifacts" / "runtime"), help="runtime bundle")
     e.add_argument("--vision-dir", help="maskrcnn weights (those the run re-run from used)")

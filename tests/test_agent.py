@@ -618,6 +618,40 @@ def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_run
     heat = next(x for x in res.stdout.splitlines() if x.startswith("| heat_deliver |"))
     assert heat.count("/2)") == 2  # both columns: both missions (b: the re-run one and a's other)
     assert "re-runs" in res.stdout and "the rest ran at" in res.stdout
+    # a rerun of the rerun, by the steps' messages: chosen from b's missions as table reads them
+    c = tmp_path / "c"
+    res = run_cli(
+        [
+            *script,
+            "rerun",
+            "--from",
+            str(b),
+            "--out",
+            str(c),
+            "--bundle",
+            str(tiny_bundle),
+            "--matching",
+            "^microwave",
+            *types,
+        ],
+        ROOT,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    merged = {t: {r["id"]: r for r in base[t]} for t in base}
+    for t in want:
+        for x in (b / t / "missions.jsonl").read_text().splitlines() if want[t] else []:
+            merged[t][json.loads(x)["id"]] = json.loads(x)
+    by_message = {
+        t: sorted(
+            i
+            for i, r in rows.items()
+            if any(s["message"].startswith("microwave") for u in r["transcript"] for s in u["steps"])
+        )
+        for t, rows in merged.items()
+    }
+    assert {t: sorted(v) for t, v in json.loads((c / "rerun.json").read_text())["chosen"].items()} == by_message
+    res = run_cli([*script, "table", "--out", str(c)], ROOT)
+    assert res.returncode == 0 and "the rest ran at" in res.stdout and "matching '^microwave'" in res.stdout
     # refused, in one line: another target set into b, a plain run into b, a rerun of an unfinished type
     for argv, message in (
         ([*args, "--targets", "lamp", *types], "re-runs"),
