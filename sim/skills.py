@@ -542,7 +542,10 @@ class Toggle(Skill):
             st.set_display(world, target, False)
             return f"{target} ran" + (f" on {changed}" if changed else " empty or open"), None
         if target in ("lamp", "sink"):  # their switch: the lamp's pole, the tap
-            self.motion.reach(world, world.target_point(target), f"the {target}'s switch", facing(world), target)
+            # the lamp's pole from a stance where the base stands out of reach (a corner slot); the tap,
+            # in reach from the sink's approach pose, as it always was
+            stance = target if target == "lamp" else None
+            self.motion.reach(world, world.target_point(target), f"the {target}'s switch", facing(world), stance)
         if target == "lamp":
             st.set_lamp(world, not st.lamp_on(world))
             world.settle()
