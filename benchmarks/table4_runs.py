@@ -3,9 +3,9 @@
     python benchmarks/table4_runs.py run --out benchmarks/results/physics_oracle --fidelity physics \\
         [--backend oracle] [--vision-dir DIR] [--types pickup_deliver ...] [--per-type 30] [--seed 5000] [--first N]
     python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...] [--common]
-        [--failures] [--classes]
-    python benchmarks/table4_runs.py rerun --from benchmarks/results/physics_oracle --out benchmarks/results/B \
-        --targets microwave time_machine [--types ...]
+        [--failures] [--classes] [--changed]
+    python benchmarks/table4_runs.py rerun --from benchmarks/results/physics_oracle --out benchmarks/results/B \\
+        [--targets microwave time_machine ...] [--matching REGEX] [--types ...]
 
 ``run`` generates the suite (``beast missions --make-suite``: the same seeds give the same file, so it
 is not kept; the checkpoint's content hash catches a suite that changed) and runs it one mission
@@ -23,14 +23,16 @@ mixes commits says so.
 the failed steps by status, for one or more OUT directories side by side with the paper's numbers
 (``--common``: per type only the missions that every OUT has run, for a like-for-like comparison).
 ``--failures`` lists each failed mission's failed steps; ``--classes`` groups the failed missions by
-what ended them (the last failed step, its numbers and instance suffixes blanked), largest first.
+what ended them (the last failed step, its numbers and instance suffixes blanked), largest first;
+``--changed`` lists the missions whose outcome differs from the first OUT's (of a rerun, the ones
+it re-ran) and how many of them repeated every step and message.
 A type not yet complete is "running" while a ``run`` on this machine is at it (its process is
 alive; ``suites/<type>.running`` says which), else "stopped".
 
 ``rerun`` measures a change without running the whole suite again: it runs, at this checkout's code,
 only the missions of a finished run (``--from``, its complete types) with a step on one of
-``--targets`` (or on an object its scene puts on or in one), into ``--out``, whose ``rerun.json`` says
-which; ``table`` reads that directory as the run with those missions in place of its own. That is
+``--targets`` (or on an object its scene puts on or in one) or a step message ``--matching`` finds,
+into ``--out``, whose ``rerun.json`` says which (a rerun may be re-run from in turn); ``table`` reads that directory as the run with those missions in place of its own. That is
 the same result as a full run where the change touches only those missions' code paths: a physics
 mission that takes the same path runs the same (four missions re-run at a later commit repeated
 every step and message of the earlier run, numbers included: docs/BENCHMARKS.md, session 28).
@@ -117,6 +119,15 @@ def touches(
         for turn in mission.get("transcript", [])
         for s in turn.get("steps", [])
     )
+
+
+def _steps(mission: dict[str, Any]) -> list[tuple[Any, ...]]:
+    """A mission's steps as (action, target, status, message), in order."""
+    return [
+        (s.get("action"), s.get("target"), s.get("status"), s.get("message"))
+        for turn in mission.get("transcript", [])
+        for s in turn.get("steps", [])
+    ]
 
 
 def _chosen_by(spec: dict[str, Any]) -> str:
@@ -477,6 +488,26 @@ def table(args: argparse.Namespace) -> int:
             for k, ids in sorted(groups.items(), key=lambda kv: (-len(kv[1]), kv[0])):
                 more = f" (+{len(ids) - 4})" if len(ids) > 4 else ""
                 print(f"- {len(ids)} x {k}: {', '.join(ids[:4])}{more}")
+    if args.changed and len(outs) > 1:
+        for o in outs[1:]:
+            print(f"\n## {outs[0].name} -> {o.name}: missions whose outcome changed\n")
+            same = differ = 0
+            for t in MISSION_TYPES:
+                before = {r["id"]: r for r in finished(outs[0], t)[0]}
+                # of a rerun, the missions it re-ran (the rest are the run's own)
+                for r in (_own if _rerun_of(o) is not None else finished)(o, t)[0]:
+                    b = before.get(r["id"])
+                    if b is None:
+                        continue
+                    if _steps(b) == _steps(r):
+                        same += 1
+                    else:
+                        differ += 1
+                    if b["success"] != r["success"]:
+                        print(
+                            f"- {r['id']}: {'succeeded' if b['success'] else 'failed'} -> {'succeeded' if r['success'] else 'failed'}"
+                        )
+            print(f"\n{same + differ} missions compared: {same} with the same steps and messages, {differ} not")
     if args.failures:
         for o in outs:
             print(f"\n## {o.name}: failed missions\n")
@@ -519,6 +550,9 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")
     t.add_argument("--classes", action="store_true", help="also group the failed missions by what ended them")
     t.add_argument("--common", action="store_true", help="count only the missions every --out has run")
+    t.add_argument(
+        "--changed", action="store_true", help="also list the missions whose outcome differs from the first --out's"
+    )
     args = ap.parse_args(argv)
     try:
         return {"run": run, "rerun": rerun, "table": table}[args.cmd](args)

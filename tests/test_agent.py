@@ -618,6 +618,9 @@ def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_run
     heat = next(x for x in res.stdout.splitlines() if x.startswith("| heat_deliver |"))
     assert heat.count("/2)") == 2  # both columns: both missions (b: the re-run one and a's other)
     assert "re-runs" in res.stdout and "the rest ran at" in res.stdout
+    res = run_cli([*script, "table", "--out", str(a), str(b), "--changed"], ROOT)
+    n = sum(len(v) for v in want.values())  # the re-run ones only, each against its first run
+    assert res.returncode == 0 and f"{n} missions compared:" in res.stdout, res.stdout[-1500:]
     # a rerun of the rerun, by the steps' messages: chosen from b's missions as table reads them
     c = tmp_path / "c"
     res = run_cli(
