@@ -80,13 +80,16 @@ def finished(out: Path, mtype: str) -> tuple[list[dict[str, Any]], bool]:
     """The missions of ``mtype`` that have run under ``out``, and whether the type is complete.
 
     For a ``rerun`` directory: the run it re-runs, each re-run mission in place of that run's (the
-    rest as they ran there); complete when that run's type is and every chosen mission has re-run."""
+    rest as they ran there); complete when that run's type is, the rerun has chosen from it, and
+    every chosen mission has re-run."""
     base = _rerun_of(out)
     if base is not None:
         rows, complete = finished(base, mtype)
         again = {r["id"]: r for r in _own(out, mtype)[0]}
-        chosen = set(json.loads((out / "rerun.json").read_text())["chosen"].get(mtype, []))
-        return [again.get(r["id"], r) for r in rows], complete and chosen <= set(again)
+        picked = json.loads((out / "rerun.json").read_text())["chosen"]
+        # a type the rerun has not chosen from yet (it was not complete in the run then) is not done
+        done = mtype in picked and set(picked[mtype]) <= set(again)
+        return [again.get(r["id"], r) for r in rows], complete and done
     return _own(out, mtype)
 
 
