@@ -32,8 +32,8 @@ alive; ``suites/<type>.running`` says which), else "stopped".
 ``rerun`` measures a change without running the whole suite again: it runs, at this checkout's code,
 only the missions of a finished run (``--from``, its complete types) with a step on one of
 ``--targets`` (or on an object its scene puts on or in one) or a step message ``--matching`` finds,
-into ``--out``, whose ``rerun.json`` says which (a rerun may be re-run from in turn); ``table`` reads that directory as the run with those missions in place of its own. That is
-the same result as a full run where the change touches only those missions' code paths: a physics
+into ``--out``, whose ``rerun.json`` says which (a rerun may be re-run from in turn); ``table``
+reads that directory as the run with those missions in place of its own. That is the same result as a full run where the change touches only those missions' code paths: a physics
 mission that takes the same path runs the same (four missions re-run at a later commit repeated
 every step and message of the earlier run, numbers included: docs/BENCHMARKS.md, session 28).
 Which targets a change touches is the user's call; one rerun per core, other ``--types``, may share
@@ -106,6 +106,14 @@ def _rerun_of(out: Path) -> Path | None:
     """The results directory that ``out`` re-runs missions of (its rerun.json), or None."""
     f = out / "rerun.json"
     return (out / json.loads(f.read_text())["from"]).resolve() if f.is_file() else None
+
+
+def _lineage(out: Path) -> list[Path]:
+    """``out``, the run it re-runs missions of, that one's, ... up to a run that re-runs none."""
+    chain = [out]
+    while (up := _rerun_of(chain[-1])) is not None:
+        chain.append(up)
+    return chain
 
 
 def touches(
@@ -281,8 +289,9 @@ def _run_type(
 
 
 def rerun(args: argparse.Namespace) -> int:
-    """Run again, at this checkout's code, the missions of a finished run that touch ``--targets``,
-    into ``--out`` (which ``table`` reads as that run with these missions in place of its own)."""
+    """Run again, at this checkout's code, the missions of a finished run that touch ``--targets`` or
+    have a step message ``--matching`` finds, into ``--out`` (which ``table`` reads as that run with
+    these missions in place of its own)."""
     base, out, bundle = Path(args.from_dir), Path(args.out), Path(args.bundle)
 
     def fail(msg: str) -> int:
@@ -322,26 +331,26 @@ def rerun(args: argparse.Namespace) -> int:
         return fail(f"{out} re-runs {have.get('from')} for {have.get('targets')}; use another --out")
     if have is None and out.exists() and any(out.iterdir()):
         return fail(f"{out} is not empty and not a rerun; use another --out")
-    root = base  # the run the chain of reruns starts from: its suite (a rerun's own is a subset)
-    while _rerun_of(root) is not None:
-        root = _rerun_of(root)
+    root = _lineage(base)[-1]  # the run the chain of reruns starts from: its suite (a rerun's is a subset)
     sdir = suites(root, settings["per_type"], settings["seed"])
     # chosen over every complete type, whatever --types says: two reruns into one --out (one per
     # core, other types) write the same rerun.json
     chosen: dict[str, list[str]] = {}
-    picked: dict[str, list[str]] = {}
+    picked: dict[str, list[str]] = {}  # the suite's own lines, as written
+    shas: dict[str, str] = {}
     for t in [t for t in MISSION_TYPES if finished(base, t)[1]]:
-        sha = hashlib.sha256((sdir / f"{t}.jsonl").read_bytes()).hexdigest()
-        if {r.get("suite_sha256") for r in _runs(root) if r["type"] == t} - {None} - {sha}:
+        data = (sdir / f"{t}.jsonl").read_bytes()
+        shas[t] = hashlib.sha256(data).hexdigest()
+        if {r.get("suite_sha256") for r in _runs(root) if r["type"] == t} - {None} - {shas[t]}:
             return fail(
                 f"the {t} suite generated now is not the one {root} ran (the scene or mission sampler "
                 "changed since): the same ids are other missions, so there is nothing to re-run"
             )
-        lines = [x for x in (sdir / f"{t}.jsonl").read_text().splitlines() if x.strip()]
-        scene = {m["id"]: m["scene"] for m in map(json.loads, lines)}
+        missions = [(x, json.loads(x)) for x in data.decode().splitlines() if x.strip()]
+        scene = {m["id"]: m["scene"] for _, m in missions}
         ids = {r["id"] for r in finished(base, t)[0] if touches(r, scene[r["id"]], set(spec["targets"]), matching)}
-        picked[t] = [x for x in lines if json.loads(x)["id"] in ids]  # as written: the suite's own lines
-        chosen[t] = [json.loads(x)["id"] for x in picked[t]]
+        picked[t] = [x for x, m in missions if m["id"] in ids]
+        chosen[t] = [m["id"] for _, m in missions if m["id"] in ids]
     (out / "suites").mkdir(parents=True, exist_ok=True)
     (out / "suites" / ".gitignore").write_text("*\n")
     atomic_write_text(out / "run.json", json.dumps(settings, indent=1) + "\n")
@@ -361,8 +370,7 @@ def rerun(args: argparse.Namespace) -> int:
             print(f"table4_runs: {t}: its {len(rows)} re-runs are done; skipped", file=sys.stderr)
             continue
         print(f"table4_runs: {t}: {len(rows)} of {len(picked[t])} re-run", file=sys.stderr)
-        sha = hashlib.sha256((sdir / f"{t}.jsonl").read_bytes()).hexdigest()
-        code = _run_type(out, t, sub, sha, len(rows), len(picked[t]), bundle, how)
+        code = _run_type(out, t, sub, shas[t], len(rows), len(picked[t]), bundle, how)
         if code:
             return code
     return 0
@@ -458,10 +466,7 @@ def table(args: argparse.Namespace) -> int:
         if n:
             print(f"\n{o.name}: {n} missions, {secs / n:.1f} s per mission")
             base = _rerun_of(o)
-            above = []  # the runs this one re-runs missions of, and theirs
-            while (above[-1] if above else o) is not None:
-                above.append(_rerun_of(above[-1] if above else o))
-            ancestors = [d for d in above if d is not None]
+            ancestors = _lineage(o)[1:]  # the runs this one re-runs missions of, and theirs
             for label, dirs in ([("the rest ran at", ancestors)] if base else []) + [
                 ("re-ran at" if base else "ran at", [o])
             ]:
