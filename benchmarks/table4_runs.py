@@ -162,6 +162,11 @@ def bundle_id(bundle: Path) -> str:
     return h.hexdigest()[:16]
 
 
+def vision_id(vision_dir: Path) -> str:
+    """A short content hash of the maskrcnn weights (a directory name says nothing across machines)."""
+    return hashlib.sha256((vision_dir / "model.safetensors").read_bytes()).hexdigest()[:16]
+
+
 def suites(out: Path, per_type: int, seed: int) -> Path:
     """OUT/suites/<type>.jsonl, split from one generated suite (the seeds depend on every type's place)."""
     from runtime.agent.missions import make_suite
@@ -200,6 +205,15 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.first < 0:
         print(f"table4_runs: error: --first must be at least 0 (0: every mission), got {args.first}", file=sys.stderr)
+        return 2
+    if args.backend == "maskrcnn" and not args.vision_dir:
+        args.vision_dir = str(ROOT / "artifacts" / "runtime_vision")  # beast missions' default, named
+    if args.vision_dir and not (Path(args.vision_dir) / "model.safetensors").is_file():
+        print(
+            f"table4_runs: error: no maskrcnn weights (model.safetensors) in {args.vision_dir}; "
+            "train them with `beast-train-vision` or pass --vision-dir",
+            file=sys.stderr,
+        )
         return 2
     settings = {"backend": args.backend, "fidelity": args.fidelity, "per_type": args.per_type, "seed": args.seed}
     settings["vision"] = Path(args.vision_dir).name if args.vision_dir else None
@@ -268,6 +282,8 @@ def _run_type(
         "bundle": bundle_id(bundle),
         "suite_sha256": sha,
     }
+    if args.vision_dir:
+        log["vision"] = vision_id(Path(args.vision_dir))
     with (out / "runs.jsonl").open("a") as fh:
         fh.write(json.dumps(log) + "\n")
     argv = ["missions", "--file", str(suite), "--out", str(out / t), "--resume"]
@@ -472,7 +488,11 @@ def table(args: argparse.Namespace) -> int:
             ]:
                 runs = [r for d in dirs for r in _runs(d)]
                 commits = sorted(
-                    {f"{r['commit']}{'+dirty' if r['dirty'] else ''} (bundle {r['bundle']})" for r in runs}
+                    {
+                        f"{r['commit']}{'+dirty' if r['dirty'] else ''} (bundle {r['bundle']}"
+                        + (f", vision {r['vision']})" if r.get("vision") else ")")
+                        for r in runs
+                    }
                 )
                 if commits:
                     print(f"  {label}: {', '.join(commits)}")

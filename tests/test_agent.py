@@ -660,6 +660,11 @@ def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_run
         ([*args, "--targets", "lamp", *types], "re-runs"),
         ([*script, "run", "--out", str(b), "--fidelity", "fast", "--bundle", str(tiny_bundle)], "is a rerun"),
         ([*args, "--targets", "microwave", "--types", "fill_deliver"], "not complete"),
+        (
+            [*script, "run", "--out", str(tmp_path / "d"), "--backend", "maskrcnn", "--vision-dir", str(a)],
+            "no maskrcnn",
+        ),
     ):
         res = run_cli(argv, ROOT)
         assert res.returncode == 2 and message in res.stderr.strip().splitlines()[-1], res.stderr[-500:]
+    assert not (tmp_path / "d").exists()
