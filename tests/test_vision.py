@@ -97,6 +97,8 @@ def test_training_writes_a_checkpoint_and_resumes(dataset, tmp_path):
 
 
 def _train_and_package(dataset, tmp_path):
+    import torch
+
     from train.vision.configuration_maskrcnn import ClassListMismatch
     from train.vision.modeling_maskrcnn import VisionModel
     from train.vision.training import package_vision, train_vision
@@ -138,6 +140,19 @@ def _train_and_package(dataset, tmp_path):
         model.predict(rgb, proposals=0)
     rt = package_vision(model_dir, tmp_path / "runtime")
     assert (rt / "manifest.json").is_file() and (rt / "model.safetensors").is_file()
+    # half precision on disk (weights kept in a repository): half the bytes, loaded as float32,
+    # detecting the same things at the same scores to half precision
+    small = package_vision(model_dir, tmp_path / "runtime16", dtype="float16")
+    assert (small / "model.safetensors").stat().st_size < 0.6 * (rt / "model.safetensors").stat().st_size
+    reloaded = VisionModel.from_pretrained(small)
+    assert all(p.dtype == torch.float32 for p in reloaded.parameters())
+    ref, got = model.predict(rgb, score_threshold=0.0)[0], reloaded.predict(rgb, score_threshold=0.0)[0]
+    best = [{d.label: d.score for d in sorted(ds, key=lambda d: d.score)} for ds in (ref, got)]
+    labels = sorted(set(best[0]) | set(best[1]))
+    assert labels and np.allclose([best[0].get(k, 0) for k in labels], [best[1].get(k, 0) for k in labels], atol=1e-2)
+    with pytest.raises(ValueError, match="float16"):
+        package_vision(model_dir, tmp_path / "runtime8", dtype="int8")
+    assert not (tmp_path / "runtime8").exists()
     return rt
 
 

@@ -28,6 +28,8 @@ def validate(cfg: DictConfig) -> None:
         p = Path(cfg[key])
         if p.exists() and not p.is_dir():
             raise StageError(f"{key}={p} is a file; give a directory path")
+    if cfg.package_dtype not in ("float32", "float16"):
+        raise StageError(f"package_dtype={cfg.package_dtype}: use float32 or float16")
     tr = cfg.trainer
     for key in ("steps", "batch_size", "checkpoint_every_steps", "log_every_steps"):
         if tr[key] < 1:
@@ -54,8 +56,8 @@ def train(cfg: DictConfig) -> dict:
     )
     print(f"wrote {cfg.out_dir} (model.safetensors, config.json, metrics.json)")
     if cfg.package:
-        package_vision(cfg.out_dir, cfg.runtime_dir)
-        print(f"packaged the vision weights at {cfg.runtime_dir} (runtime grounding loads them)")
+        package_vision(cfg.out_dir, cfg.runtime_dir, dtype=cfg.package_dtype)
+        print(f"packaged the vision weights ({cfg.package_dtype}) at {cfg.runtime_dir} (runtime grounding loads them)")
         if cfg.bundle_dir and (Path(cfg.bundle_dir) / "manifest.json").is_file():
             from train.bundle import add_vision
 

@@ -79,6 +79,7 @@ class TrainVisionConfig:
     runtime_dir: str = MISSING
     bundle_dir: str = ""  # the runtime bundle (beast-train) that also gets the weights, when it exists
     package: bool = True
+    package_dtype: str = "float32"  # float16: half the size (weights kept in a repository), loaded as float32
     progress: bool = True
     resume: bool = True
     init_from: str = ""

@@ -251,15 +251,31 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
     return metrics
 
 
-def package_vision(model_dir: str | Path, out_dir: str | Path) -> Path:
-    """Copy a trained vision checkpoint (weights, config with class list, metrics) to the runtime location."""
+def package_vision(model_dir: str | Path, out_dir: str | Path, dtype: str = "float32") -> Path:
+    """Copy a trained vision checkpoint (weights, config with class list, metrics) to the runtime location.
+
+    ``dtype="float16"`` stores the floating-point tensors at half precision (half the bytes: weights
+    that are kept in a repository); ``VisionModel.from_pretrained`` loads them into float32 as always.
+    """
+    from safetensors.torch import load_file, save_file
+
     from train.bundle import MANIFEST, _sha256
 
+    if dtype not in ("float32", "float16"):
+        raise ValueError(f"dtype={dtype!r}: use float32 or float16")
     model_dir = Path(model_dir)
+    if not (model_dir / WEIGHTS_NAME).is_file():
+        raise FileNotFoundError(f"{model_dir} has no {WEIGHTS_NAME}; give a beast-train-vision out_dir")
     with atomic_directory(out_dir) as tmp:
-        for name in (WEIGHTS_NAME, "config.json", "metrics.json"):
+        for name in ("config.json", "metrics.json"):
             if (model_dir / name).is_file():
                 shutil.copy2(model_dir / name, tmp / name)
+        if dtype == "float32":
+            shutil.copy2(model_dir / WEIGHTS_NAME, tmp / WEIGHTS_NAME)
+        else:
+            state = load_file(str(model_dir / WEIGHTS_NAME))
+            half = {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
+            save_file(half, str(tmp / WEIGHTS_NAME), metadata={"stored_dtype": dtype})
         files = sorted(p for p in tmp.iterdir() if p.is_file())
         atomic_write_json(
             tmp / MANIFEST,
