@@ -19,6 +19,7 @@ state_dir: ${out_dir}_state
 runtime_dir: ${paths.artifacts}/runtime_vision   # the runtime copy (weights + class list) grounding loads
 bundle_dir: ${paths.runtime}   # the runtime bundle, when it exists, gets the weights too (vision/)
 package: true
+package_dtype: float32        # float16: half the bytes (weights kept in benchmarks/weights/), loaded as float32
 progress: true
 resume: true
 init_from: ""                 # start from an earlier run's out_dir (fine-tune on new data); '' = from scratch

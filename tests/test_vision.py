@@ -419,3 +419,15 @@ def test_a_frame_without_instances_gives_empty_targets():
 
     t = targets_from_instances(np.full((8, 8), -1), [], {}, ["apple"], 4)
     assert t["boxes"].shape == (0, 4) and t["labels"].shape == (0,) and tuple(t["masks"].shape) == (0, 8, 8)
+
+
+def test_train_vision_refuses_an_unknown_package_dtype(dataset, tmp_path):
+    """One line, exit code 2, nothing written (float32 and float16 are the two ways to store weights)."""
+    from conftest import ROOT, run_cli
+
+    root, _ = dataset
+    out = tmp_path / "model"
+    res = run_cli(["-m", "train.vision.cli", f"data_dir={root}", f"out_dir={out}", "package_dtype=int8"], ROOT)
+    last = res.stderr.strip().splitlines()[-1]
+    assert res.returncode == 2 and last == "beast-train-vision: error: package_dtype=int8: use float32 or float16"
+    assert not out.exists() and not (tmp_path / "model_state").exists()
