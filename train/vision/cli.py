@@ -15,6 +15,7 @@ from omegaconf import DictConfig
 
 import train.vision.config  # noqa: F401  (registers the structured configs)
 from sim.stage import StageError, run_stage
+from train.vision.config import PACKAGE_DTYPES
 
 PROG = "beast-train-vision"
 
@@ -28,8 +29,8 @@ def validate(cfg: DictConfig) -> None:
         p = Path(cfg[key])
         if p.exists() and not p.is_dir():
             raise StageError(f"{key}={p} is a file; give a directory path")
-    if cfg.package_dtype not in ("float32", "float16"):
-        raise StageError(f"package_dtype={cfg.package_dtype}: use float32 or float16")
+    if cfg.package_dtype not in PACKAGE_DTYPES:
+        raise StageError(f"package_dtype={cfg.package_dtype}: use {' or '.join(PACKAGE_DTYPES)}")
     tr = cfg.trainer
     for key in ("steps", "batch_size", "checkpoint_every_steps", "log_every_steps"):
         if tr[key] < 1:

@@ -70,6 +70,9 @@ class VisionTrainerConfig:
     augment: AugmentSettings = field(default_factory=AugmentSettings)
 
 
+PACKAGE_DTYPES = ("float32", "float16")  # how package_vision may store the weights
+
+
 @dataclass
 class TrainVisionConfig:
     seed: int = 0

@@ -260,9 +260,10 @@ def package_vision(model_dir: str | Path, out_dir: str | Path, dtype: str = "flo
     from safetensors.torch import load_file, save_file
 
     from train.bundle import MANIFEST, _sha256
+    from train.vision.config import PACKAGE_DTYPES
 
-    if dtype not in ("float32", "float16"):
-        raise ValueError(f"dtype={dtype!r}: use float32 or float16")
+    if dtype not in PACKAGE_DTYPES:
+        raise ValueError(f"dtype={dtype!r}: use {' or '.join(PACKAGE_DTYPES)}")
     model_dir = Path(model_dir)
     if not (model_dir / WEIGHTS_NAME).is_file():
         raise FileNotFoundError(f"{model_dir} has no {WEIGHTS_NAME}; give a beast-train-vision out_dir")
