@@ -661,7 +661,8 @@ def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_run
         ([*script, "run", "--out", str(b), "--fidelity", "fast", "--bundle", str(tiny_bundle)], "is a rerun"),
         ([*args, "--targets", "microwave", "--types", "fill_deliver"], "not complete"),
         (
-            [*script, "run", "--out", str(tmp_path / "d"), "--backend", "maskrcnn", "--vision-dir", str(a)],
+            [*script, "run", "--out", str(tmp_path / "d"), "--backend", "maskrcnn", "--vision-dir", str(a)]
+            + ["--bundle", str(tiny_bundle)],
             "no maskrcnn",
         ),
     ):
