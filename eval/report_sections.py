@@ -119,8 +119,13 @@ def qualitative_section(rows: list[dict[str, Any]] | None, how: str, what: str =
 
 # -- Tables 3 and 6 -----------------------------------------------------------------------------------
 def vision_section(
-    evals: dict[str, Path | None], how: dict[str, str], render_summary: Path | None, train_metrics: Path | None
+    evals: dict[str, Path | None],
+    how: dict[str, str],
+    render_summary: Path | None,
+    train_metrics: Path | None,
+    weights: str = "",
 ) -> Section:
+    """``weights``: the committed detector evaluated (``scale.vision.weights``), when not trained in this run."""
     from eval.vision_cli import PAPER
     from eval.vision_metrics import confusion_markdown
 
@@ -175,7 +180,8 @@ def vision_section(
     if tm:
         state = "finished" if tm.get("finished") else "stopped early (time limit)"
         notes.append(
-            f"Mask R-CNN trained from scratch for {tm.get('steps')} of {tm.get('steps_planned')} steps ({state}) on "
+            (f"Weights: the committed `{weights}` (not trained in this run): " if weights else "")
+            + f"Mask R-CNN trained from scratch for {tm.get('steps')} of {tm.get('steps_planned')} steps ({state}) on "
             f"{tm.get('train_frames')} frames in {tm.get('train_seconds')} s, final loss {tm.get('final_loss')}."
         )
     for b in backends:

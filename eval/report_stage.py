@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import glob
+import hashlib
 import json
 import os
 import platform
@@ -84,6 +85,10 @@ class VisionScale:
     batch_size: int = 4
     max_minutes: float = 40.0
     eval_frames: int = 0
+    # a packaged detector (beast-train-vision runtime_dir), relative to the repository root: evaluated and
+    # used by the missions instead of one trained at this scale; its scenes then all go to the test split
+    weights: str = ""
+    first_seed: int = -1  # first rendered scene; -1: the report's seed
 
 
 @dataclass
@@ -162,6 +167,12 @@ class ReportConfig:
 ConfigStore.instance().store(name="report_schema", node=ReportConfig)
 
 
+def vision_weights(v: Any) -> Path:
+    """``scale.vision.weights`` as a path (relative ones from the repository root)."""
+    w = Path(v.weights)
+    return w if w.is_absolute() else ROOT / w
+
+
 def load_instructions(path: str | Path) -> list[dict[str, Any]]:
     """conf/report/instructions.yaml, every expected label checked against the ontology."""
     from sim.ontology import default_ontology
@@ -212,6 +223,13 @@ def validate(cfg: DictConfig) -> None:
         raise StageError(f"scale.vision.image_size={s.vision.image_size}: use 16..1024 pixels")
     if s.vision.eval_frames < 0 or s.vision.max_minutes <= 0:
         raise StageError("scale.vision.eval_frames must be >= 0 and scale.vision.max_minutes > 0")
+    if s.vision.weights:
+        w = vision_weights(s.vision)
+        if not ((w / "model.safetensors").is_file() and (w / "config.json").is_file()):
+            raise StageError(
+                f"scale.vision.weights={s.vision.weights}: no model.safetensors and config.json there; give a "
+                "beast-train-vision runtime_dir (e.g. benchmarks/weights/maskrcnn_4000) or weights= to train one"
+            )
     if s.missions.per_type < 1 or s.missions.limit < 0:
         raise StageError(f"scale.missions.per_type={s.missions.per_type}: must be at least 1 (limit >= 0)")
     wrong = {b: k for b, k in s.missions.first_per_type.items() if b not in BACKENDS or k < 0}
@@ -390,12 +408,17 @@ def run_stages(cfg: DictConfig, runner: StageRunner) -> StageOutputs:
 
     if "vision" in stages:
         v = s.vision
+        if v.weights and out.vision_checkpoint_dir is None:
+            out.vision_checkpoint_dir = vision_weights(v)  # evaluated as it is, not trained here
         if out.vision_data_dir is None:
             d = work / "vision_data"
             cmd = [
                 py, "-m", "train.vision.render_cli", f"out_dir={d}", f"data.n_scenes={v.scenes}",
-                f"data.first_seed={seed}", f"data.image_size={v.image_size}", "progress=false",
+                f"data.first_seed={seed if v.first_seed < 0 else v.first_seed}", f"data.image_size={v.image_size}",
+                "progress=false",
             ]  # fmt: skip
+            if v.weights:  # nothing to train: every rendered scene is a test scene
+                cmd.append("data.fractions={train:0.0,val:0.0,test:1.0}")
             out.vision_data_dir = d if runner.run("vision.render", cmd) else None
         if out.vision_checkpoint_dir is None and out.vision_data_dir is not None:
             c = work / "vision"
@@ -561,6 +584,7 @@ def build_sections(cfg: DictConfig, out: StageOutputs, runner: StageRunner, fig_
             vision_how,
             out.vision_data_dir / "summary.json" if out.vision_data_dir else None,
             ckpt / "metrics.json" if ckpt else None,
+            s.vision.weights if s.vision.weights and ckpt == vision_weights(s.vision) else "",
         )
     )
     missions_how = {
@@ -571,7 +595,7 @@ def build_sections(cfg: DictConfig, out: StageOutputs, runner: StageRunner, fig_
                 (f"# {out.missions_note}\n" if out.missions_note else "")
                 + f"beast missions --make-suite suite.jsonl --per-type {s.missions.per_type} --seed {s.seed}\n"
                 f"beast missions --file suite.jsonl --out DIR --backend {b} --fidelity {s.missions.fidelity}"
-                + (" --vision-dir artifacts/runtime_vision" if b == "maskrcnn" else "")
+                + (f" --vision-dir {s.vision.weights or 'artifacts/runtime_vision'}" if b == "maskrcnn" else "")
                 + (f" --first-per-type {s.missions.first_per_type[b]}" if s.missions.first_per_type.get(b) else "")
                 + f"\n# then: beast-report inputs.missions_{b}=DIR  (or stages=[predictor,vision,missions])",
             ),
@@ -611,19 +635,33 @@ def header_section(cfg: DictConfig, header: dict[str, Any]) -> Section:
     p, v, m, x = s.predictor, s.vision, s.missions, s.exploration
     every = "all"
     backends = [f"{b}: the first {m.first_per_type[b]} of each" if m.first_per_type.get(b) else b for b in m.backends]
+    vision_seed = s.seed if v.first_seed < 0 else v.first_seed
+    if v.weights:
+        w = vision_weights(v)
+        digest = hashlib.sha256((w / "model.safetensors").read_bytes()).hexdigest()[:16]
+        detector = f"the committed Mask R-CNN `{v.weights}` (model.safetensors {digest}), evaluated, not trained here"
+    else:
+        detector = f"Mask R-CNN {v.train_steps} steps at batch {v.batch_size}"
     lines = [
         f"- scale: **{s.name}** (`conf/report_scale/{s.name}.yaml`); stages run: {', '.join(cfg.stages) or 'none'}",
         f"- git commit: `{header['git_commit']}`; ontology hash `{header['ontology_hash'][:12]}`",
         f"- machine: {header['machine']}; Python {platform.python_version()}",
         f"- started {header['started']}; total wall time {header['wall_s']:.0f} s ({header['wall_s'] / 60:.1f} min)",
-        f"- seeds: data, training and vision scenes from seed {s.seed}; missions suite seed {s.seed}; exploration "
+        f"- seeds: data and training from seed {s.seed}; vision scenes from seed {vision_seed}; missions suite seed "
+        f"{s.seed}; exploration "
         f"scenes {x.first_seed}..{x.first_seed + x.scenes_per_suite - 1} per suite, ACSG scene {x.acsg_seed}",
         f"- counts (of the stages this run made): predictor trained on {p.train_examples or every} train examples, {p.eval_examples_per_split or every} "
         f"examples per split evaluated, nearest-neighbour bank {p.nn_train_examples or every}; vision {v.scenes} scenes "
-        f"at {v.image_size} px, Mask R-CNN {v.train_steps} steps at batch {v.batch_size}; missions {m.per_type} per "
+        f"at {v.image_size} px, {detector}; missions {m.per_type} per "
         f"type ({', '.join(backends)}); exploration {x.scenes_per_suite} scenes per suite ({', '.join(x.methods)})",
     ]
-    if s.name == "ci":
+    if s.name == "ci" and v.weights:
+        lines.append(
+            "- CI scale is a regression check: the predictor trains a few minutes on a subset, so its numbers and "
+            "the missions' guard the code, not the model (the default scale gives those); the learned vision is a "
+            f"real detector (trained once, see {Path(v.weights).parent.as_posix()}/README.md) on scenes it never saw."
+        )
+    elif s.name == "ci":
         lines.append(
             "- CI scale is a regression check, not a result: the predictor trains a few minutes on a subset, and "
             f"Mask R-CNN trains only {v.train_steps} steps (a few hundred do not fit the CI budget on 2 cores), so the "

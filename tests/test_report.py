@@ -156,7 +156,9 @@ def test_report_from_tiny_stage_outputs_lists_every_section(built_report):
     assert "| parse latency p50 (ms) | 14.0 | test machine |" in md
     # learned vision and its missions were not given: their parts name the command
     assert "beast-eval-vision backend=maskrcnn" in md and "--backend maskrcnn" in md
-    assert "--first-per-type 1" in md and "maskrcnn: the first 1 of each" in md  # CI scale: one learned per type
+    # CI scale: the committed detector, for the vision section and the learned missions alike
+    assert "--vision-dir benchmarks/weights/maskrcnn_4000" in md and "(oracle, maskrcnn)" in md
+    assert "the committed Mask R-CNN `benchmarks/weights/maskrcnn_4000` (model.safetensors 1c69c9f2cad6b294)" in md
     html = (built_report / "report.html").read_text()
     assert html.count('src="data:image/png;base64,') >= 4  # Table 1 (2), confusion, missions bars, ACSG
     for png in ("table1_splits.png", "confusion_oracle.png", "table4.png", "acsg.png"):
@@ -222,6 +224,36 @@ def test_a_failed_stage_names_its_log(tmp_path):
     build_report(cfg)
     md = (tmp_path / "r" / "report.md").read_text()
     assert "beast parse --file" in md and "failed (exit 2); log" in md and "qualitative.log" in md
+
+
+def test_the_vision_stage_evaluates_committed_weights_on_unseen_scenes_without_training(tmp_path):
+    """``scale.vision.weights``: the packaged detector in the repository is evaluated as it is (no
+    training step runs) on scenes rendered from ``scale.vision.first_seed``, every one a test scene."""
+    from eval.report_stage import build_report
+
+    cfg = compose_config(
+        "report",
+        [
+            "stages=[vision]",
+            "report_scale=ci",
+            "scale.vision.scenes=1",
+            "scale.vision.first_seed=10007",
+            "scale.vision.eval_frames=3",
+            "scale.threads=1",
+            f"out={tmp_path / 'r'}",
+            f"work_dir={tmp_path / 'w'}",
+            "print_summary=false",
+        ],
+    )
+    build_report(cfg)
+    m = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert set(m["header"]["stage_seconds"]) == {"vision.render", "vision.eval_oracle", "vision.eval_maskrcnn"}
+    summary = json.loads((tmp_path / "w" / "vision_data" / "summary.json").read_text())
+    assert summary["scenes"].get("test") == 1 and not summary["scenes"].get("train")
+    assert 0.0 <= m["metrics"]["vision.maskrcnn.arena_mAP"] <= 1.0 and m["metrics"]["vision.oracle.arena_mAP"] == 1.0
+    md = (tmp_path / "r" / "report.md").read_text()
+    assert "Weights: the committed `benchmarks/weights/maskrcnn_4000` (not trained in this run)" in md
+    assert "vision scenes from seed 10007" in md
 
 
 # -- the regression gate ---------------------------------------------------------------------------
@@ -310,6 +342,7 @@ def test_a_reference_for_another_ontology_is_rejected_in_one_line(tmp_path):
         ("scale.exploration.suites=[attic]", "scale.exploration.suites names unknown suites ['attic']"),
         ("scale.vision.scenes=many", "scale.vision.scenes: Value 'many'"),
         ("scale.vision.sceens=3", "unknown config key scale.vision.sceens"),
+        ("scale.vision.weights=benchmarks", "scale.vision.weights=benchmarks: no model.safetensors and config.json"),
     ],
 )
 def test_bad_config_values_fail_in_one_line(override, message):

@@ -10,9 +10,8 @@ tolerances:
   "baselines.*": 0.005               # rule and nearest-neighbour code: deterministic
   "qualitative.*": 0.17              # two of the twelve tricky instructions
   "vision.oracle.*": 0.005           # ground truth as predictions: an exact bound
-  "vision.maskrcnn.*": 0.10          # 60 CPU training steps at CI scale: a smoke test whose mAP (~0.05) may come out 0
-  "missions.maskrcnn.success_rate": 0.25  # 12 missions (one per type) on the 60-step CI detector: 2 of 12
-                                     # succeed in the reference; losing both would be 0.17, one flip 0.08
+  "vision.maskrcnn.*": 0.02          # the committed detector (scale.vision.weights) on 380 seeded frames: inference
+                                     # is deterministic up to float order across CPUs
   "missions.*.success_rate": 0.15    # the overall rate over every type (24 missions at CI scale)
   "missions.*.by_type.*": 1.0        # 2 missions per type at CI scale: one flip is 50 points, so per type is
                                      # reported, not gated (the overall rate above guards the agent)

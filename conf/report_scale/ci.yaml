@@ -11,17 +11,20 @@ predictor:
   eval_examples_per_split: 300 # beast-eval max_examples
   nn_train_examples: 3000      # nearest-neighbour bank
 vision:
-  scenes: 40                   # rendered scenes, split train/val/test 0.8/0.1/0.1 by scene
-  image_size: 128
-  train_steps: 60              # Mask R-CNN steps at batch 4: a smoke test of the learned path, not a trained model
+  weights: benchmarks/weights/maskrcnn_4000  # the committed detector (trained on scenes 0-199, see its README):
+                               # evaluated and used by the learned missions; nothing is trained at CI scale
+                               # (with weights: "" a detector trains train_steps steps here instead)
+  first_seed: 10000            # scenes the committed weights never saw
+  scenes: 20                   # rendered scenes, all test scenes when weights are given
+  image_size: 128              # the committed weights' input size
+  train_steps: 60              # only without weights: a smoke test of training, not a trained model
   batch_size: 4
   max_minutes: 20.0            # training stops (and says so) after this long
   eval_frames: 0               # 0 = every test frame
 missions:
   per_type: 2
   backends: [oracle, maskrcnn]
-  first_per_type: {maskrcnn: 1}  # the 60-step detector finds little, so each learned mission searches every
-                               # viewpoint (about 2 min on 2 cores): one mission of each type tests the path
+  first_per_type: {}           # both backends on the same 24 missions
   fidelity: fast
   limit: 0                     # 0 = every mission of the suite
 exploration:
