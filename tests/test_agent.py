@@ -323,6 +323,33 @@ def test_bad_input_gets_sensible_answers_and_nothing_breaks(world):
     assert world.held is None and t.says
 
 
+def test_it_after_an_object_that_was_not_found_means_that_object(world):
+    """ "go to the milk" (not in the scene, search declined), then "pick it up": the milk, asked for
+    again, not the apple the robot last touched."""
+    spec = _scene(world, objects=[{"id": "apple", "on": "counter"}])
+    spec.objects = [o for o in spec.objects if o.id != "milk"]
+    world.reset(spec)
+    table = {
+        "pick up the apple": [("pickup", "apple")],
+        "put it on the table": [("place", "table")],
+        "go to the milk": [("goto", "milk")],
+        "pick it up": [("pickup", "none")],
+    }
+    agent = _agent(world, table, explore=False)
+    agent.start()
+    if agent.handle("pick up the apple").question:
+        agent.handle("yes")
+    agent.handle("put it on the table")
+    assert ("on", "apple", "table") in set(world.predicates())
+    t = agent.handle("go to the milk")
+    assert t.question and "milk" in t.question
+    assert agent.handle("no").says and not agent.queue
+    t = agent.handle("pick it up")
+    assert not t.steps and world.held is None and t.question and "milk" in t.question, (t.says, t.steps)
+    t = agent.handle("put it on the table")  # nothing held: answered, nothing moves
+    assert world.held is None and t.says and ("on", "apple", "table") in set(world.predicates())
+
+
 def test_find_asks_first_then_reaches_a_hidden_object_by_the_scene_graph(world):
     _scene(world, objects=[{"id": "mug", "on": "cabinet"}])
     agent = _agent(world, {"find the mug": [("pickup", "mug")]})

@@ -186,6 +186,9 @@ class BeastAgent:
         self._grounded: tuple[Any, np.ndarray] | None = None  # (observation, mask) of the last mask chosen
         self._avoid: dict[str, list[tuple[np.ndarray, float]]] = {}  # symbol -> (point, radius): another object
         self._avoid_ids: dict[str, set[str]] = {}  # symbol -> instances the world named when asked for it
+        # the object last asked for that no action has reached since (not seen, search declined or
+        # failed): "pick it up" right after "go to the milk" means the milk, not the last thing touched
+        self._sought: str | None = None
         self.notes: list[str] = []  # what went wrong inside the agent (for transcripts and people)
 
     @classmethod
@@ -418,6 +421,7 @@ class BeastAgent:
             if self.belief.held:
                 objects.append(self.belief.held)
             if done:
+                self._sought = None
                 self.timestep += 1
                 pose = tuple(self.obs.robot_pose) if self.obs is not None else (0.0, 0.0, 0.0)
                 self.history.add(
@@ -567,6 +571,8 @@ class BeastAgent:
             return held  # "heat it": the held object (the belief check then skips the pickup)
         if a.action in ("fill", "clean"):
             return "sink"  # the only thing they afford
+        if self._sought is not None and self._sought != held and self.onto.is_afforded(a.action, self._sought):
+            return self._sought
         sym = self.history.last_object_for(a.action, exclude={held} if held else None)
         if sym is None and a.action in ("pickup", "goto", "toggle", "open", "close"):
             self.pending = None
@@ -698,6 +704,7 @@ class BeastAgent:
             )
             return None, "deferred"
         # never seen, or not where it was: ask to search (the paper's find)
+        self._sought = symbol
         self.pending = {"type": "find", "action": a, "question": self.dialog.say("ask_find", object=symbol)}
         turn.says.append(self.pending["question"])
         self._stop()
