@@ -379,7 +379,7 @@ def test_grounder_falls_back_to_the_best_weak_mask_of_the_asked_for_class():
     assert not lenient.ground(Obs(), "bread", detections=[Detection("bread", 0.2, big)]).found  # below both
     confident = [*weak, Detection("bread", 0.9, other)]  # a confident mask: the paper's rule, no fallback
     assert lenient.ground(Obs(), "bread", detections=confident).detection is confident[-1]
-    assert Grounder.from_config().fallback_threshold == 0.25  # conf/runtime/vision.yaml
+    assert Grounder.from_config().fallback_threshold == 0.1  # conf/runtime/vision.yaml
 
 
 def test_bad_input_gives_clear_errors_or_empty_results():
