@@ -1,6 +1,6 @@
 # @package scale
-# CI scale (.ci/run): every code path of every section, small enough for about 20 minutes on
-# 2 cores. Counts the numbers rest on are printed in the report header.
+# CI scale (.ci/run): every code path of every section, small enough for .ci/run to stay well under
+# 90 minutes on 2 cores (the report: 60 min here beside two mission runs and a test suite). Counts are printed in the report header.
 name: ci
 seed: 0
 threads: 2
