@@ -162,11 +162,6 @@ def bundle_id(bundle: Path) -> str:
     return h.hexdigest()[:16]
 
 
-def vision_id(vision_dir: Path) -> str:
-    """A short content hash of the maskrcnn weights (a directory name says nothing across machines)."""
-    return hashlib.sha256((vision_dir / "model.safetensors").read_bytes()).hexdigest()[:16]
-
-
 def suites(out: Path, per_type: int, seed: int) -> Path:
     """OUT/suites/<type>.jsonl, split from one generated suite (the seeds depend on every type's place)."""
     from runtime.agent.missions import make_suite
@@ -283,7 +278,9 @@ def _run_type(
         "suite_sha256": sha,
     }
     if args.vision_dir:
-        log["vision"] = vision_id(Path(args.vision_dir))
+        from train.vision.training import weights_id
+
+        log["vision"] = weights_id(args.vision_dir)
     with (out / "runs.jsonl").open("a") as fh:
         fh.write(json.dumps(log) + "\n")
     argv = ["missions", "--file", str(suite), "--out", str(out / t), "--resume"]

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import glob
-import hashlib
 import json
 import os
 import platform
@@ -637,8 +636,9 @@ def header_section(cfg: DictConfig, header: dict[str, Any]) -> Section:
     backends = [f"{b}: the first {m.first_per_type[b]} of each" if m.first_per_type.get(b) else b for b in m.backends]
     vision_seed = s.seed if v.first_seed < 0 else v.first_seed
     if v.weights:
-        w = vision_weights(v)
-        digest = hashlib.sha256((w / "model.safetensors").read_bytes()).hexdigest()[:16]
+        from train.vision.training import weights_id
+
+        digest = weights_id(vision_weights(v))
         detector = f"the committed Mask R-CNN `{v.weights}` (model.safetensors {digest}), evaluated, not trained here"
     else:
         detector = f"Mask R-CNN {v.train_steps} steps at batch {v.batch_size}"

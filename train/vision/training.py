@@ -251,6 +251,14 @@ def train_vision(cfg: DictConfig) -> dict[str, Any]:
     return metrics
 
 
+def weights_id(weights_dir: str | Path) -> str:
+    """A short content hash of a vision model's weights: the first 16 hex digits of the sha256 of
+    ``model.safetensors`` (runs and reports name weights by it; a folder name says nothing across machines)."""
+    from train.bundle import _sha256
+
+    return _sha256(Path(weights_dir) / WEIGHTS_NAME)[:16]
+
+
 def package_vision(model_dir: str | Path, out_dir: str | Path, dtype: str = "float32") -> Path:
     """Copy a trained vision checkpoint (weights, config with class list, metrics) to the runtime location.
 
