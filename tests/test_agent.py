@@ -8,6 +8,7 @@ actions an utterance means. The real predictor runs in the CLI test at the end.
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -229,6 +230,32 @@ def test_a_wrong_pickup_is_put_back_and_the_right_object_taken(world):
     fresh.start()
     fresh.handle("pick up the cup")
     assert world.held == "plate"
+
+
+def test_a_goto_that_only_reaches_wrong_objects_asks_to_search_instead_of_saying_done(world):
+    """Every "cup" mask in sight is the plate (pickup_deliver-017 with a learned model): once the
+    retries are spent the agent does not claim it is at the cup nor remember the plate as the
+    object it went to; it asks to search, and `it` means the cup; the search skips the plate."""
+    _scene(world, objects=[{"id": "plate", "on": "counter"}, {"id": "cup", "on": "table"}])
+    world.execute([("goto", "counter")])
+    table = {"go to the cup": [("goto", "cup")], "pick it up": [("pickup", "none")]}
+    agent = _agent(world, table, explore=False)
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False, "max_recoveries": 0}
+    agent.grounder.backend = _PlateSeenAsCup(agent.grounder.backend)
+    agent.start()
+    assert {d.label for d in agent._detections(agent.obs)} >= {"cup"}  # the premise: the plate, seen as a cup
+    assert "cup" not in agent.obs.visible
+    turn = agent.handle("go to the cup")
+    steps = [(s.action, s.target, s.status, s.message) for s in turn.steps]
+    assert [s.message for s in turn.steps] == ["at plate"], steps
+    assert turn.question is not None and "cup" in turn.question, turn.says
+    assert agent.history.last_object_for("pickup") != "plate" and agent._sought == "cup"
+    turn = agent.handle("yes")
+    steps = [(s.action, s.target, s.status, s.message) for s in turn.steps]
+    assert re.fullmatch(r"at cup(_\d+)?", turn.steps[-1].message), steps  # a cup (the scene has two)
+    assert "at plate" not in [s.message for s in turn.steps], steps  # the search skipped the plate's spot
+    turn = agent.handle("pick it up")
+    assert world.held == turn.steps[-1].resolved and re.fullmatch(r"cup(_\d+)?", world.held), [(s.action, s.target, s.status, s.message) for s in turn.steps]
 
 
 def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):

@@ -522,6 +522,11 @@ class BeastAgent:
                 turn.says.append(self.dialog.say("find_failed", object=asked))
                 turn.failed = True
                 self._stop(clear=True)
+            if a.action == "goto" and res.success and point is not None:
+                # every mask of it so far lay on something else: it is not in sight (the robot stands at
+                # the wrong object, which must not count as what the user meant): ask to search, as when
+                # no mask is seen, with those spots avoided (pickup_deliver-017, fast + maskrcnn)
+                self._ask_find(a, asked, turn)
             return False
         a.retries += 1
         self.queue.push_front(a)
@@ -704,6 +709,10 @@ class BeastAgent:
             )
             return None, "deferred"
         # never seen, or not where it was: ask to search (the paper's find)
+        self._ask_find(a, symbol, turn)
+
+    def _ask_find(self, a: AgentAction, symbol: str, turn: Turn) -> NoReturn:
+        """Ask permission to search for ``symbol`` (the paper's find); a yes runs ``a`` once it is found."""
         self._sought = symbol
         self.pending = {"type": "find", "action": a, "question": self.dialog.say("ask_find", object=symbol)}
         turn.says.append(self.pending["question"])
