@@ -255,7 +255,9 @@ def test_a_goto_that_only_reaches_wrong_objects_asks_to_search_instead_of_saying
     assert re.fullmatch(r"at cup(_\d+)?", turn.steps[-1].message), steps  # a cup (the scene has two)
     assert "at plate" not in [s.message for s in turn.steps], steps  # the search skipped the plate's spot
     turn = agent.handle("pick it up")
-    assert world.held == turn.steps[-1].resolved and re.fullmatch(r"cup(_\d+)?", world.held), [(s.action, s.target, s.status, s.message) for s in turn.steps]
+    assert world.held == turn.steps[-1].resolved and re.fullmatch(r"cup(_\d+)?", world.held), [
+        (s.action, s.target, s.status, s.message) for s in turn.steps
+    ]
 
 
 def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):
