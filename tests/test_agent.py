@@ -232,15 +232,18 @@ def test_a_wrong_pickup_is_put_back_and_the_right_object_taken(world):
     assert world.held == "plate"
 
 
-def test_a_goto_that_only_reaches_wrong_objects_asks_to_search_instead_of_saying_done(world):
+@pytest.mark.parametrize("retries", [0, 1])
+def test_a_goto_that_only_reaches_wrong_objects_asks_to_search_instead_of_saying_done(world, retries):
     """Every "cup" mask in sight is the plate (pickup_deliver-017 with a learned model): once the
     retries are spent the agent does not claim it is at the cup nor remember the plate as the
-    object it went to; it asks to search, and `it` means the cup; the search skips the plate."""
+    object it went to; it asks to search, and `it` means the cup; the search skips the plate.
+    A retry does not take the wrong goto for one to the cup (it would then drive to the world's
+    cup "from memory": color_deliver-004)."""
     _scene(world, objects=[{"id": "plate", "on": "counter"}, {"id": "cup", "on": "table"}])
     world.execute([("goto", "counter")])
     table = {"go to the cup": [("goto", "cup")], "pick it up": [("pickup", "none")]}
     agent = _agent(world, table, explore=False)
-    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False, "max_recoveries": 0}
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False, "max_recoveries": retries}
     agent.grounder.backend = _PlateSeenAsCup(agent.grounder.backend)
     agent.start()
     assert {d.label for d in agent._detections(agent.obs)} >= {"cup"}  # the premise: the plate, seen as a cup

@@ -763,6 +763,8 @@ class BeastAgent:
         for step in reversed(turn.steps if turn else []):
             if step.action == "goto" and step.status == "ActionSuccessful":
                 went = step.grounded in ("mask", "instance") and instance_symbol(step.target) == symbol
+                # a mask of it that lay on another object (the world went to the mug) is not it
+                went = went and (step.resolved is None or instance_symbol(step.resolved) == symbol)
                 return went and not _far(self.obs.robot_pose, here)
         return False
 
