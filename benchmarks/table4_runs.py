@@ -5,7 +5,7 @@
     python benchmarks/table4_runs.py table --out benchmarks/results/physics_oracle [--out OTHER ...] [--common]
         [--failures] [--classes] [--changed]
     python benchmarks/table4_runs.py rerun --from benchmarks/results/physics_oracle --out benchmarks/results/B \\
-        [--targets microwave time_machine ...] [--matching REGEX] [--types ...]
+        [--targets microwave time_machine ...] [--matching REGEX] [--ids ID ...] [--failed] [--types ...]
 
 ``run`` generates the suite (``beast missions --make-suite``: the same seeds give the same file, so it
 is not kept; the checkpoint's content hash catches a suite that changed) and runs it one mission
@@ -31,8 +31,8 @@ alive; ``suites/<type>.running`` says which), else "stopped".
 
 ``rerun`` measures a change without running the whole suite again: it runs, at this checkout's code,
 only the missions of a finished run (``--from``, its complete types) with a step on one of
-``--targets`` (or on an object its scene puts on or in one) or a step message ``--matching`` finds,
-into ``--out``, whose ``rerun.json`` says which (a rerun may be re-run from in turn); ``table``
+``--targets`` (or on an object its scene puts on or in one), a step message ``--matching`` finds, an
+id of ``--ids``, or (``--failed``) that failed, into ``--out``, whose ``rerun.json`` says which (a rerun may be re-run from in turn); ``table``
 reads that directory as the run with those missions in place of its own. That is the same result as a full run where the change touches only those missions' code paths: a physics
 mission that takes the same path runs the same (four missions re-run at a later commit repeated
 every step and message of the earlier run, numbers included: docs/BENCHMARKS.md, session 28).
@@ -145,6 +145,8 @@ def _chosen_by(spec: dict[str, Any]) -> str:
     """What a rerun.json chose its missions by, in words."""
     parts = [f"touching {', '.join(spec['targets'])}"] if spec.get("targets") else []
     parts += [f"with a step message matching {spec['matching']!r}"] if spec.get("matching") else []
+    parts += ["that failed"] if spec.get("failed") else []
+    parts += [f"named ({len(spec['ids'])})"] if spec.get("ids") else []
     return "those " + " or ".join(parts)
 
 
@@ -303,7 +305,7 @@ def _run_type(
 
 def rerun(args: argparse.Namespace) -> int:
     """Run again, at this checkout's code, the missions of a finished run that touch ``--targets`` or
-    have a step message ``--matching`` finds, into ``--out`` (which ``table`` reads as that run with
+    have a step message ``--matching`` finds (or are named by ``--ids``, or failed), into ``--out`` (which ``table`` reads as that run with
     these missions in place of its own)."""
     base, out, bundle = Path(args.from_dir), Path(args.out), Path(args.bundle)
 
@@ -313,8 +315,8 @@ def rerun(args: argparse.Namespace) -> int:
 
     if not (base / "run.json").is_file():
         return fail(f"{base} holds no run (no run.json); `table4_runs.py run --out {base}` makes one")
-    if not args.targets and not args.matching:
-        return fail("say which missions to re-run: --targets, --matching or both")
+    if not args.targets and not args.matching and not args.ids and not args.failed:
+        return fail("say which missions to re-run: --targets, --matching, --ids, --failed (any of them)")
     if not bundle.is_dir():
         return fail(f"no runtime bundle at {bundle}; run `beast-pipeline` (make demo) first")
     types = args.types or list(MISSION_TYPES)
@@ -338,9 +340,14 @@ def rerun(args: argparse.Namespace) -> int:
         "targets": sorted(set(args.targets or [])),
         "matching": args.matching,
     }
+    # only when given: a rerun.json written before these options compares equal when they are not
+    spec.update({"ids": sorted(set(args.ids))} if args.ids else {})
+    spec.update({"failed": True} if args.failed else {})
 
     have = json.loads((out / "rerun.json").read_text()) if (out / "rerun.json").is_file() else None
-    if have is not None and {k: have.get(k) for k in spec} != spec:
+    if have is not None and {k: have.get(k) for k in {*spec, "ids", "failed"}} != {
+        k: spec.get(k) for k in {*spec, "ids", "failed"}
+    }:
         return fail(f"{out} re-runs {have.get('from')} for {have.get('targets')}; use another --out")
     if have is None and out.exists() and any(out.iterdir()):
         return fail(f"{out} is not empty and not a rerun; use another --out")
@@ -348,6 +355,10 @@ def rerun(args: argparse.Namespace) -> int:
     sdir = suites(root, settings["per_type"], settings["seed"])
     # chosen over every complete type, whatever --types says: two reruns into one --out (one per
     # core, other types) write the same rerun.json
+    named = set(args.ids or [])
+    known = {r["id"] for t in MISSION_TYPES if finished(base, t)[1] for r in finished(base, t)[0]}
+    if named - known:
+        return fail(f"--ids {sorted(named - known)[0]}: no such mission in {base}'s complete types")
     chosen: dict[str, list[str]] = {}
     picked: dict[str, list[str]] = {}  # the suite's own lines, as written
     shas: dict[str, str] = {}
@@ -361,7 +372,13 @@ def rerun(args: argparse.Namespace) -> int:
             )
         missions = [(x, json.loads(x)) for x in data.decode().splitlines() if x.strip()]
         scene = {m["id"]: m["scene"] for _, m in missions}
-        ids = {r["id"] for r in finished(base, t)[0] if touches(r, scene[r["id"]], set(spec["targets"]), matching)}
+        ids = {
+            r["id"]
+            for r in finished(base, t)[0]
+            if r["id"] in named
+            or (args.failed and not r.get("success"))
+            or touches(r, scene[r["id"]], set(spec["targets"]), matching)
+        }
         picked[t] = [x for x, m in missions if m["id"] in ids]
         chosen[t] = [m["id"] for _, m in missions if m["id"] in ids]
     (out / "suites").mkdir(parents=True, exist_ok=True)
@@ -567,6 +584,8 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--out", required=True, help="results directory for the re-runs (commit it to keep them)")
     e.add_argument("--targets", nargs="+", help="fixtures / objects: missions with a step on one are re-run")
     e.add_argument("--matching", help="a regular expression: missions with a step message it finds are re-run too")
+    e.add_argument("--ids", nargs="+", help="missions by id (pickup_deliver-017 ...): re-run too")
+    e.add_argument("--failed", action="store_true", help="the run's failed missions are re-run too")
     e.add_argument("--types", nargs="+", help="mission types, in this order (default: all)")
     e.add_argument("--bundle", default=str(ROOT / "artifacts" / "runtime"), help="runtime bundle")
     e.add_argument("--vision-dir", help="maskrcnn weights (those the run re-run from used)")

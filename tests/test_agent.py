@@ -714,9 +714,26 @@ def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_run
     assert {t: sorted(v) for t, v in json.loads((c / "rerun.json").read_text())["chosen"].items()} == by_message
     res = run_cli([*script, "table", "--out", str(c)], ROOT)
     assert res.returncode == 0 and "the rest ran at" in res.stdout and "matching '^microwave'" in res.stdout
+    # by id and by outcome: the named mission and every failed one of a
+    e, one = tmp_path / "e", base["toggle_device"][0]["id"]
+    res = run_cli(
+        [*script, "rerun", "--from", str(a), "--out", str(e), "--bundle", str(tiny_bundle)]
+        + ["--ids", one, "--failed", *types],
+        ROOT,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    want_e = {t: sorted(r["id"] for r in rows if r["id"] == one or not r["success"]) for t, rows in base.items()}
+    assert {t: sorted(v) for t, v in json.loads((e / "rerun.json").read_text())["chosen"].items()} == want_e
+    res = run_cli([*script, "table", "--out", str(e)], ROOT)
+    assert res.returncode == 0 and "that failed or named (1)" in res.stdout, res.stdout[-1500:]
     # refused, in one line: another target set into b, a plain run into b, a rerun of an unfinished type
     for argv, message in (
         ([*args, "--targets", "lamp", *types], "re-runs"),
+        (
+            [*script, "rerun", "--from", str(a), "--out", str(tmp_path / "f"), "--ids", "nope-000", *types]
+            + ["--bundle", str(tiny_bundle)],
+            "no such mission",
+        ),
         ([*script, "run", "--out", str(b), "--fidelity", "fast", "--bundle", str(tiny_bundle)], "is a rerun"),
         ([*args, "--targets", "microwave", "--types", "fill_deliver"], "not complete"),
         (
@@ -727,4 +744,4 @@ def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_run
     ):
         res = run_cli(argv, ROOT)
         assert res.returncode == 2 and message in res.stderr.strip().splitlines()[-1], res.stderr[-500:]
-    assert not (tmp_path / "d").exists()
+    assert not (tmp_path / "d").exists() and not (tmp_path / "f").exists()
