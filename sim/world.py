@@ -631,19 +631,33 @@ class World:
     def base_collides(self, x: float, y: float, yaw: float) -> str | None:
         """What a base pose would hit: ``wall``, a fixture name, or None."""
         rc = self.cfg["robot"]
-        c = np.array([x, y]) + np.array([math.cos(yaw), math.sin(yaw)]) * -0.2
+        cx, cy = x - 0.2 * math.cos(yaw), y - 0.2 * math.sin(yaw)
         r = rc["footprint_radius"]
         half = self.cfg["room"]["half_size"]
-        if np.any(np.abs(c) > half - r):
+        if abs(cx) > half - r or abs(cy) > half - r:
             return "wall"
-        for name, fx in self.env.fixtures.items():
-            bid = self.env.fixture_body_ids[name]
-            p, R = self.d.xpos[bid][:2], self.d.xmat[bid].reshape(3, 3)[:2, :2]
-            local = R.T @ (c - p)
-            ext = np.array([fx.size[1] / 2, fx.size[0] / 2])
-            if np.linalg.norm(local - np.clip(local, -ext, ext)) < r:
-                return name
-        return None
+        # every fixture at once (path planning asks this ~50,000 times a physics mission): the point in
+        # each footprint's frame, its distance to the footprint box; the first fixture it is within r of
+        names, bids, ext = self._footprints()
+        if not names:
+            return None
+        p, R = self.d.xpos[bids], self.d.xmat[bids]  # R row-major: R[:, 3 * i + j]
+        dx, dy = cx - p[:, 0], cy - p[:, 1]
+        lx, ly = R[:, 0] * dx + R[:, 3] * dy, R[:, 1] * dx + R[:, 4] * dy  # R.T @ (c - p)
+        gap = np.hypot(lx - np.clip(lx, -ext[:, 0], ext[:, 0]), ly - np.clip(ly, -ext[:, 1], ext[:, 1]))
+        hit = np.flatnonzero(gap < r)
+        return names[int(hit[0])] if hit.size else None
+
+    def _footprints(self) -> tuple[list[str], np.ndarray, np.ndarray]:
+        """The fixtures' names, body ids and footprint half sizes (n, 2), kept until a reset changes them."""
+        fixtures, ids = self.env.fixtures, self.env.fixture_body_ids
+        have = getattr(self, "_footprint_cache", None)
+        if have is None or have[0] is not fixtures or have[1] is not ids:  # another env, or its ids set again
+            names = list(fixtures)
+            bids = np.array([ids[n] for n in names], dtype=int)
+            ext = np.array([[fixtures[n].size[1] / 2, fixtures[n].size[0] / 2] for n in names]).reshape(-1, 2)
+            self._footprint_cache = have = (fixtures, ids, names, bids, ext)
+        return have[2], have[3], have[4]
 
     def robot_at(self) -> str | None:
         x, y, _ = self.base_pose()

@@ -241,6 +241,37 @@ def test_fixture_footprints_are_the_built_sizes(world):
         assert (2 * half, front - back) == pytest.approx(fx.size[:2]), name
 
 
+def test_base_collides_names_the_first_fixture_a_pose_is_within_reach_of(world):
+    """``World.base_collides`` (all fixtures at once) against the plain rule, fixture by fixture:
+    the clearance circle round a point 0.2 m behind the base within ``footprint_radius`` of a
+    footprint box; on poses over the whole room, near and far from every fixture, in two layouts."""
+    import math
+
+    def plain(x, y, yaw):
+        c = np.array([x, y]) - 0.2 * np.array([math.cos(yaw), math.sin(yaw)])
+        r, half = world.cfg["robot"]["footprint_radius"], world.cfg["room"]["half_size"]
+        if np.any(np.abs(c) > half - r):
+            return "wall"
+        for name, fx in world.env.fixtures.items():
+            bid = world.env.fixture_body_ids[name]
+            local = world.d.xmat[bid].reshape(3, 3)[:2, :2].T @ (c - world.d.xpos[bid][:2])
+            ext = np.array([fx.size[1] / 2, fx.size[0] / 2])
+            if np.linalg.norm(local - np.clip(local, -ext, ext)) < r:
+                return name
+        return None
+
+    rng = np.random.default_rng(0)
+    half = world.cfg["room"]["half_size"]
+    for seed in (0, 7):
+        world.reset(seed)
+        poses = [(*rng.uniform(-half, half, 2), rng.uniform(-math.pi, math.pi)) for _ in range(400)]
+        poses += [world.approach_pose(f) for f in world.env.fixtures]
+        got = [world.base_collides(*q) for q in poses]
+        assert got == [plain(*q) for q in poses], seed
+        assert {"wall", None} < set(got) and len(set(got)) > 4, set(got)  # walls, free floor, fixtures
+    world.reset(world.spec_path)
+
+
 def test_sampled_layouts_keep_fixtures_and_open_doors_apart(world):
     # a corner slot's fixture, turned to face the room, used to sit across its neighbours' ends
     # (a cabinet door inside a sink could never open); every door and drawer is opened fully here
