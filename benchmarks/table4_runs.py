@@ -323,7 +323,8 @@ def rerun(args: argparse.Namespace) -> int:
     bad = [t for t in types if t not in MISSION_TYPES]
     if bad:
         return fail(f"unknown mission type {bad[0]!r}; choose from {', '.join(MISSION_TYPES)}")
-    partial = [t for t in types if not finished(base, t)[1]]
+    ran = {t: finished(base, t) for t in MISSION_TYPES}  # (rows, complete): read once, each is a whole file
+    partial = [t for t in types if not ran[t][1]]
     if partial:
         return fail(f"{base}'s {partial[0]} is not complete; finish it first, or leave it out with --types")
     settings = json.loads((base / "run.json").read_text())
@@ -339,15 +340,13 @@ def rerun(args: argparse.Namespace) -> int:
         "from": os.path.relpath(base.resolve(), out.resolve()),
         "targets": sorted(set(args.targets or [])),
         "matching": args.matching,
+        # null when not given: a rerun.json written before these options (without them) compares equal
+        "ids": sorted(set(args.ids)) if args.ids else None,
+        "failed": True if args.failed else None,
     }
-    # only when given: a rerun.json written before these options compares equal when they are not
-    spec.update({"ids": sorted(set(args.ids))} if args.ids else {})
-    spec.update({"failed": True} if args.failed else {})
 
     have = json.loads((out / "rerun.json").read_text()) if (out / "rerun.json").is_file() else None
-    if have is not None and {k: have.get(k) for k in {*spec, "ids", "failed"}} != {
-        k: spec.get(k) for k in {*spec, "ids", "failed"}
-    }:
+    if have is not None and {k: have.get(k) for k in spec} != spec:
         return fail(f"{out} re-runs {have.get('from')} for {have.get('targets')}; use another --out")
     if have is None and out.exists() and any(out.iterdir()):
         return fail(f"{out} is not empty and not a rerun; use another --out")
@@ -356,13 +355,13 @@ def rerun(args: argparse.Namespace) -> int:
     # chosen over every complete type, whatever --types says: two reruns into one --out (one per
     # core, other types) write the same rerun.json
     named = set(args.ids or [])
-    known = {r["id"] for t in MISSION_TYPES if finished(base, t)[1] for r in finished(base, t)[0]}
+    known = {r["id"] for rows, complete in ran.values() if complete for r in rows}
     if named - known:
         return fail(f"--ids {sorted(named - known)[0]}: no such mission in {base}'s complete types")
     chosen: dict[str, list[str]] = {}
     picked: dict[str, list[str]] = {}  # the suite's own lines, as written
     shas: dict[str, str] = {}
-    for t in [t for t in MISSION_TYPES if finished(base, t)[1]]:
+    for t in [t for t in MISSION_TYPES if ran[t][1]]:
         data = (sdir / f"{t}.jsonl").read_bytes()
         shas[t] = hashlib.sha256(data).hexdigest()
         if {r.get("suite_sha256") for r in _runs(root) if r["type"] == t} - {None} - {shas[t]}:
@@ -374,7 +373,7 @@ def rerun(args: argparse.Namespace) -> int:
         scene = {m["id"]: m["scene"] for _, m in missions}
         ids = {
             r["id"]
-            for r in finished(base, t)[0]
+            for r in ran[t][0]
             if r["id"] in named
             or (args.failed and not r.get("success"))
             or touches(r, scene[r["id"]], set(spec["targets"]), matching)
