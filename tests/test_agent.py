@@ -21,6 +21,7 @@ from runtime.agent.history import ActionHistory, HistoryEntry
 from runtime.agent.missions import Checkpoint, SuiteError, make_suite, read_suite, run_mission, write_suite
 from sim.ontology import default_ontology
 from sim.scene import ObjectSpec, sample_scene
+from sim.world import resolve_by_iou
 
 CFG = load_agent_config()
 
@@ -261,6 +262,42 @@ def test_a_goto_that_only_reaches_wrong_objects_asks_to_search_instead_of_saying
     assert world.held == turn.steps[-1].resolved and re.fullmatch(r"cup(_\d+)?", world.held), [
         (s.action, s.target, s.status, s.message) for s in turn.steps
     ]
+
+
+class _BowlSeenAsMug(_PlateSeenAsCup):
+    """The oracle's masks, but the bowl is seen as a "mug"."""
+
+    def detect(self, observation):
+        from train.vision.detection import Detection
+
+        return [
+            Detection("mug" if d.label == "bowl" else d.label, d.score, d.mask) for d in self.inner.detect(observation)
+        ]
+
+
+def test_the_wrist_camera_does_not_ground_an_object_on_the_one_in_the_hand(world):
+    """Holding the bowl, asked for the mug, a "mug" mask on the bowl in the gripper is not the mug
+    (pour_container-013: "goto mug ... already at bowl (held)", counted as done)."""
+    from runtime.agent.agent import Turn, WristObservation
+
+    _scene(world, objects=[{"id": "bowl", "on": "counter"}, {"id": "mug", "on": "fridge"}])
+    assert [r.status for r in world.execute([("goto", "bowl"), ("pickup", "bowl")])][-1] == "ActionSuccessful"
+    agent = _agent(world, {}, explore=False)
+    agent.cfg = {**agent.cfg, "initial_look_around": False}
+    agent.grounder.backend = _BowlSeenAsMug(agent.grounder.backend)
+    agent.start()
+    seen = []  # the premise: a wrist view in which a "mug" mask resolves to the held bowl
+    for kind in ("scan", "front"):
+        view = getattr(agent.perception, f"{kind}_view")(f"wrist_{kind}")
+        for d in agent._detections(WristObservation(view, tuple(agent.obs.robot_pose))):
+            if d.label == "mug":
+                seen.append(resolve_by_iou(d.mask, view.gt_instance, view.gt_ids))
+    assert "bowl" in seen, seen
+    a = AgentAction("goto", "mug", "go to the mug")
+    assert agent._ground_by_wrist(a, "mug", Turn("go to the mug")) is None
+    turn = agent.handle("go to the mug")
+    assert "bowl" not in [s.resolved for s in turn.steps], [str(s) for s in turn.steps]
+    assert world.held == "bowl"
 
 
 def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):

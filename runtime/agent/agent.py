@@ -752,6 +752,8 @@ class BeastAgent:
                 iid = device_of(iid) if iid is not None else None  # a start button is its device's, as for head masks
                 if iid in self._avoid_ids.get(symbol, ()):
                     continue  # the world named this one when it was asked for the symbol before
+                if iid is not None and iid == self.world.held:
+                    continue  # the object in the gripper fills the wrist view: never what is sought
                 if iid is not None and iid in known:
                     return iid
             return None
