@@ -1051,6 +1051,14 @@ class PhysicsMotion(Motion):
             world.held = None
             raise Failure("ObjectNotPickedUp", message)
 
+    def let_go(self, world: World) -> None:
+        """The grasp weld off and the gripper commanded open (``World.held`` and ``set_gripper`` alone
+        left the weld on: a thing then set elsewhere kinematically was torn back into the hand)."""
+        self._unweld(world)
+        self._grip = -1.0
+        world._physics_hold_R = None
+        super().let_go(world)
+
     def _open_hand(self, world: World) -> None:
         """Let go of the held object: the assist off, the gripper open, nothing held."""
         self._unweld(world)

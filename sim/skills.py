@@ -96,6 +96,14 @@ class Motion(ABC):
     @abstractmethod
     def drive_to(self, world: World, pose: tuple[float, float, float]) -> None: ...
 
+    def let_go(self, world: World) -> None:
+        """Open the hand where it is and hold nothing (the arm does not move): before a held thing is
+        put somewhere kinematically, so that nothing of the grasp keeps it in the hand."""
+        held, world.held = world.held, None
+        if held is not None:
+            world._enable(held, True)
+        world.set_gripper(closed=False)
+
     def stand_clear(
         self, world: World, pose: tuple[float, float, float], target: str | None = None
     ) -> tuple[float, float, float]:
@@ -242,10 +250,8 @@ class FastMotion(Motion):
                 self._strict(world, point, DOWN, f"the spot for {obj}")
             elif self._solve(world, point, DOWN, f"the spot for {obj}").ok(world.arm.tolerance):
                 break
-        world.held = None
-        world._enable(obj, True)
+        self.let_go(world)
         world.set_object_pose(obj, pos, np.array([math.cos(home[2] / 2), 0.0, 0.0, math.sin(home[2] / 2)]))
-        world.set_gripper(closed=False)
         self._home(world, home)
         world.settle()
 

@@ -263,6 +263,32 @@ def test_a_lifted_object_is_never_left_in_the_hand(world):
     assert world.held is None and float(np.linalg.norm(wr.object_pose(rw, "cup")[0] - origin)) < 0.02
 
 
+def test_a_pick_back_drives_to_where_the_object_was_taken_when_its_support_is_wrong(world):
+    """A learned graph's support can be wrong (clean_deliver-000: a can taken from the sink, its support
+    said to be the counter it was then set down on as idle space): the pick-back does not put it back
+    from where it stands, 2 m off (a kinematic put-back across the room), but drives to the fixture
+    at the spot it was grasped and puts it back from there."""
+    import math
+
+    import numpy as np
+
+    from runtime.explore.action_stack import ActionModule
+
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "can", "on": "sink"}]))
+    origin = wr.object_pose(rw, "can")[0]
+    am = ActionModule(rw, load_explore_config())
+    assert am.pick_to_idle("can", "counter").ok and am.moved["can"].idle == "counter"
+    x, y, _ = world.base_pose()
+    reach = world.cfg["robot"]["reach"]
+    assert math.hypot(origin[0] - x, origin[1] - y) > reach  # the premise: the spot is out of reach
+    assert am.pick_back("can").ok and world.held is None
+    x, y, _ = world.base_pose()
+    assert math.hypot(origin[0] - x, origin[1] - y) <= reach, am.log
+    assert ("goto", "sink", "ActionSuccessful") in am.log
+    assert float(np.linalg.norm(wr.object_pose(rw, "can")[0] - origin)) < 0.02
+
+
 def test_nothing_hidden_ends_cleanly(world):
     ex, gt, before = explore(world, spec([{"id": "mug", "on": "table"}, {"id": "bread", "on": "counter"}]))
     found = [f for f in ex.report.found if f != "lever"]

@@ -144,6 +144,30 @@ def test_pickup_holds_with_both_fingers_and_place_rests_on_the_table(world):
     assert not world.d.eq_active.any()
 
 
+def test_a_pick_back_from_out_of_reach_lets_go_and_puts_the_thing_back_in_its_spot(world):
+    """The explorer's pick-back (``world_rules.place_at``) with the spot out of the arm's reach: the
+    kinematic put-back switches the grasp weld off and opens the hand, so the thing stays in its
+    spot and nothing else moves. It kept the weld on (clean_deliver-000 with a learned graph): the
+    can, set into the sink while still welded to the hand, was torn back into it and the bottle
+    beside the spot was flung out of the room; the can then rode along in the 'empty' hand."""
+    from runtime.explore import world_rules as wr
+
+    world.reset(world.spec_path)
+    spot = st_pos(world, "bread").copy()
+    do(world, ("goto", "counter"), ("pickup", "bread"))
+    others = {o: st_pos(world, o).copy() for o in world.active if o != "bread"}
+    do(world, ("goto", "fridge"))
+    x, y, _ = world.base_pose()
+    assert math.hypot(spot[0] - x, spot[1] - y) > world.cfg["robot"]["reach"]  # the premise
+    assert wr.place_at(world, spot)
+    assert world.held is None and not world.d.eq_active.any()
+    assert np.linalg.norm(st_pos(world, "bread") - spot) < 0.05 and st.location_of(world, "bread") == ("on", "counter")
+    moved = {o: float(np.linalg.norm(st_pos(world, o) - p)) for o, p in others.items()}
+    assert max(moved.values()) < 0.05, moved
+    do(world, ("goto", "table"))  # the hand is empty: the bread does not come along
+    assert np.linalg.norm(st_pos(world, "bread") - spot) < 0.05
+
+
 def test_a_thing_let_go_off_its_spot_is_placed_if_it_rests_on_what_the_spot_is_on(world):
     """``place``: let go, a thing that came to rest more than ``place.rest_tolerance`` off its spot
     but on or in what the spot is on or in is placed (a banana turned as it was let go in the

@@ -14,6 +14,7 @@ and counts interactions (open, close, pickup, place; ``goto`` is navigation).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -173,9 +174,11 @@ class ActionModule:
         if not r.ok:
             return r
         go = self._run([("goto", mv.support)]) if mv.support else PrimitiveResult(False, "", "", 0)
-        if not go.ok:
-            # a learned graph names its own nodes (its plate_2 need not be the world's): drive to the
-            # fixture the object was taken from instead, and never keep holding what is to be put back
+        if not go.ok or not self._spot_in_reach(mv.origin[0]):
+            # a learned graph names its own nodes (its plate_2 need not be the world's), and its support
+            # can be wrong (a can from the sink said to be on the counter it was set down on: the goto
+            # was skipped as in reach and the can put back across the room, clean_deliver-000): drive to
+            # the fixture at the spot it was grasped, and never keep holding what is to be put back
             near = self._fixture_near(mv.origin[0])
             if near is not None:
                 self._run([("goto", near)])
@@ -183,6 +186,12 @@ class ActionModule:
         self.log.append(("place", mv.support or "none", "ActionSuccessful"))
         del self.moved[obj]
         return PrimitiveResult(True, "ActionSuccessful", f"{obj} back in place", r.interactions + 1)
+
+    def _spot_in_reach(self, pos: np.ndarray) -> bool:
+        """Whether the arm reaches the point ``pos`` from where the base stands (``World.in_reach``'s rule)."""
+        w = wr.unwrap(self.world)
+        x, y, _ = w.base_pose()
+        return math.hypot(float(pos[0]) - x, float(pos[1]) - y) <= float(w.cfg["robot"]["reach"])
 
     def _fixture_near(self, pos: np.ndarray) -> str | None:
         """The fixture whose footprint centre is nearest to ``pos`` on the floor plan."""

@@ -119,10 +119,8 @@ def place_at(world: Any, pos: np.ndarray, quat: np.ndarray | None = None) -> boo
     except Failure:
         # the arm cannot reach the exact spot from where the base stands now: put the object back
         # kinematically (restoration is bookkeeping of the explorer, not a skill the user asked for)
-        w.held = None
-        w._enable(held, True)
+        w.skills["place"].motion.let_go(w)
         w.set_object_pose(held, np.asarray(pos, float))
-        w.set_gripper(closed=False)
         w.settle()
     if quat is not None:
         w.set_object_pose(held, np.asarray(pos, float), np.asarray(quat, float))
