@@ -300,6 +300,64 @@ def test_the_wrist_camera_does_not_ground_an_object_on_the_one_in_the_hand(world
     assert world.held == "bowl"
 
 
+class _WrongLearnedGraph:
+    """A learned explorer's scene graph that has the bottle inside the cabinet (a learned model's
+    wrong belief): its own node id, no instance hints, the plan the real explorer writes for it."""
+
+    tracks_instances = False
+
+    def __init__(self, world):
+        from types import SimpleNamespace
+
+        from runtime.explore.acsg import ActionConditionedSceneGraph
+
+        self.graph = ActionConditionedSceneGraph()
+        self.graph.add_object("cabinet", "cabinet", "fixture")
+        self.graph.add_object("bottle_7", "bottle", "movable")
+        self.graph.add_edge("bottle_7", "cabinet", "inside")
+        self.perception = SimpleNamespace(backend=None)
+
+    def explore(self):
+        pass
+
+    def exists(self, symbol):
+        return self.graph.exists(symbol)
+
+    def retrieval_plan(self, symbol, instances=False, colour=None):
+        return [("goto", "cabinet"), ("open", "cabinet"), ("goto", "bottle_7"), ("pickup", "bottle_7")]
+
+
+def test_a_learned_graphs_plan_is_followed_where_the_graph_has_the_object_not_where_the_world_does(world):
+    """The learned graph says the bottle is inside the cabinet; it stands on the sink. Following the
+    plan, the robot drives to the cabinet and looks there: a step on "bottle" is never handed to the
+    world by name (which resolved it to the world's bottle wherever it stood: 182 of the 351 learned
+    fast successes followed a plan whose "where" was wrong). Not there, it asks to search, and the
+    search finds it on the sink by the camera."""
+    _scene(world, objects=[{"id": "bottle", "on": "sink"}])
+    world.execute([("goto", "fridge")])
+    table = {"go to the bottle": [("goto", "bottle")], "pick up the bottle": [("pickup", "bottle")]}
+    agent = _agent(world, table)
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.explorer_factory = _WrongLearnedGraph
+    agent.start()
+    assert "bottle" not in agent.obs.visible  # the premise: not in view, so the agent asks, then plans
+    turn = agent.handle("go to the bottle")
+    assert turn.question is not None, turn.says
+    turn = agent.handle("yes")
+    steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert [s for s in turn.steps if s.grounded == "instance" and "bottle" in s.target] == [], steps
+    assert "at bottle" not in [s.message for s in turn.steps], steps
+    assert steps[-1][:2] == ("goto", "cabinet") and any("cabinet" in s for s in turn.says), (steps, turn.says)
+    turn = agent.handle("pick up the bottle")
+    for _ in range(3):  # a question to search: yes
+        if turn.question is None:
+            break
+        turn = agent.handle("yes")
+    steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert world.held == "bottle", steps
+    assert [s for s in turn.steps if s.grounded == "instance" and "bottle" in s.target] == [], steps
+
+
 def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):
     """Standing at the fuse box (a viewpoint near it), a wrong object taken from the counter beside
     it cannot go back on the fuse box: the nearest open surface of the floor plan takes it."""

@@ -671,7 +671,7 @@ class BeastAgent:
         turn.timing["ground_ms"] += (time.perf_counter() - t0) * 1000
         if det is not None:
             return det.mask, "mask"
-        if a.origin == "plan":
+        if a.origin == "plan" and not a.meta.get("by_mask"):
             return sym, "instance"  # the agent's own scene graph names the instance (cup_2)
         here = tuple(self.obs.robot_pose)
         fixture = symbol if symbol in self.onto.kinds["fixture"] else PART_FIXTURE.get(symbol)
@@ -1034,28 +1034,57 @@ class BeastAgent:
             return False
         node = plan[-1][1]
         where = self.explorer.graph.support_of(node)
-        if not self.explorer.tracks_instances:  # a learned graph names its own nodes: steps are grounded by mask
-            plan = [(act, instance_symbol(tgt)) for act, tgt in plan]
-            node = instance_symbol(node)
         where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
         turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
-        steps = [
-            AgentAction(
-                act,
-                tgt,
-                a.instruction,
-                a.colour if instance_symbol(tgt) == symbol else None,
-                origin="plan",
-                meta={"plan_for": symbol},
-            )
-            for act, tgt in plan
-        ]
+        steps = [self._plan_step(act, tgt, a, symbol) for act, tgt in plan]
         if a.action == "goto":
             steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
         elif a.action != "pickup":
-            steps = steps[:-2] + [AgentAction("goto", node, a.instruction, origin="plan"), a]
+            steps = steps[:-2] + [self._plan_step("goto", node, a, symbol), a]
         self.queue.push_front(steps)
         return True
+
+    def _plan_step(self, act: str, node: str, a: AgentAction, symbol: str) -> AgentAction:
+        """One retrieval-plan step as an agent action.
+
+        An oracle graph's node is the world's instance id (``cup_2``): the step acts on it. A learned
+        graph names its own nodes, and its belief can be wrong (the bottle "inside the cabinet" that
+        stands on the sink): a ``goto`` to one of its movables drives to the fixture the graph has it
+        on or in (else the fixture nearest where it was seen), and every other step on a movable is
+        grounded by mask there, like the user's own actions. Acting on the class name instead let the
+        world resolve it to its own instance wherever that stood (182 of the 351 learned `fast`
+        successes at c36c8b7 followed a plan whose "where" was wrong).
+        """
+        sym = instance_symbol(node)
+        colour = a.colour if sym == symbol else None
+        meta: dict[str, Any] = {"plan_for": symbol}
+        if self.explorer.tracks_instances or sym not in self.onto.kinds["movable"]:
+            return AgentAction(
+                act, node if self.explorer.tracks_instances else sym, a.instruction, colour, "plan", meta=meta
+            )
+        if act == "goto":
+            fixture = self._graph_fixture(node)
+            if fixture is not None:
+                return AgentAction("goto", fixture, a.instruction, origin="plan", meta={**meta, "for_node": sym})
+        return AgentAction(act, sym, a.instruction, colour, "plan", meta={**meta, "by_mask": True})
+
+    def _graph_fixture(self, node: str) -> str | None:
+        """The fixture a learned graph has ``node`` on or in (through what it stands on), else the fixture
+        of the floor plan nearest where the node was seen; None when neither is known."""
+        graph, seen = self.explorer.graph, set()
+        cur: str | None = node
+        while cur is not None and cur not in seen:
+            seen.add(cur)
+            obj = graph.objects.get(cur)
+            if obj is not None and obj.kind == "fixture" and obj.label in self.world.env.fixtures:
+                return obj.label
+            sup = graph.support_of(cur)
+            cur = sup[1] if sup else None
+        memory = getattr(self.explorer, "memory", None)
+        if memory is None or node not in getattr(memory, "nodes", {}):
+            return None
+        c = memory.centroid(node)
+        return self.world.nearest_fixture(float(c[0]), float(c[1]))
 
     def _find_by_viewpoints(self, a: AgentAction, symbol: str, turn: Turn) -> None:
         """The paper's find: static viewpoints, nearest first, a look around at each."""
