@@ -330,8 +330,8 @@ class _WrongLearnedGraph:
 def test_a_learned_graphs_plan_is_followed_where_the_graph_has_the_object_not_where_the_world_does(world):
     """The learned graph says the bottle is inside the cabinet; it stands on the sink. Following the
     plan, the robot drives to the cabinet and looks there: a step on "bottle" is never handed to the
-    world by name (which resolved it to the world's bottle wherever it stood: 182 of the 351 learned
-    fast successes followed a plan whose "where" was wrong). Not there, it asks to search, and the
+    world by name (which resolved it to the world's bottle wherever it stood: 176 of the 351 learned
+    fast successes followed a plan whose first "where" was wrong). Not there, it asks to search, and the
     search finds it on the sink by the camera."""
     _scene(world, objects=[{"id": "bottle", "on": "sink"}])
     world.execute([("goto", "fridge")])

@@ -1052,8 +1052,8 @@ class BeastAgent:
         stands on the sink): a ``goto`` to one of its movables drives to the fixture the graph has it
         on or in (else the fixture nearest where it was seen), and every other step on a movable is
         grounded by mask there, like the user's own actions. Acting on the class name instead let the
-        world resolve it to its own instance wherever that stood (182 of the 351 learned `fast`
-        successes at c36c8b7 followed a plan whose "where" was wrong).
+        world resolve it to its own instance wherever that stood (176 of the 351 learned `fast`
+        successes at c36c8b7 followed a plan whose first "where" was wrong).
         """
         sym = instance_symbol(node)
         colour = a.colour if sym == symbol else None
