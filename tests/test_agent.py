@@ -323,14 +323,17 @@ class _WrongLearnedGraph:
     def exists(self, symbol):
         return self.graph.exists(symbol)
 
+    def world_object(self, node):
+        return None  # nothing stands where it has the bottle (the cabinet)
+
     def retrieval_plan(self, symbol, instances=False, colour=None):
         return [("goto", "cabinet"), ("open", "cabinet"), ("goto", "bottle_7"), ("pickup", "bottle_7")]
 
 
 def test_a_learned_graphs_plan_is_followed_where_the_graph_has_the_object_not_where_the_world_does(world):
     """The learned graph says the bottle is inside the cabinet; it stands on the sink. Following the
-    plan, the robot drives to the cabinet and looks there: a step on "bottle" is never handed to the
-    world by name (which resolved it to the world's bottle wherever it stood: 176 of the 351 learned
+    plan, the robot drives to the cabinet (nothing stands where the graph saw it) and looks there: a
+    step on "bottle" is never handed to the world by name (which resolved it to the world's bottle wherever it stood: 176 of the 351 learned
     fast successes followed a plan whose first "where" was wrong). Not there, it asks to search, and the
     search finds it on the sink by the camera."""
     _scene(world, objects=[{"id": "bottle", "on": "sink"}])
@@ -347,7 +350,8 @@ def test_a_learned_graphs_plan_is_followed_where_the_graph_has_the_object_not_wh
     steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
     assert [s for s in turn.steps if s.grounded == "instance" and "bottle" in s.target] == [], steps
     assert "at bottle" not in [s.message for s in turn.steps], steps
-    assert steps[-1][:2] == ("goto", "cabinet") and any("cabinet" in s for s in turn.says), (steps, turn.says)
+    assert steps[-1][0] == "goto" and steps[-1][3] == "at cabinet", steps
+    assert any("cabinet" in s for s in turn.says), turn.says
     turn = agent.handle("pick up the bottle")
     for _ in range(3):  # a question to search: yes
         if turn.question is None:
@@ -356,6 +360,35 @@ def test_a_learned_graphs_plan_is_followed_where_the_graph_has_the_object_not_wh
     steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
     assert world.held == "bottle", steps
     assert [s for s in turn.steps if s.grounded == "instance" and "bottle" in s.target] == [], steps
+
+
+def test_a_learned_graphs_plan_acts_on_the_object_where_the_graph_saw_it(world):
+    """A learned-style explorer (the oracle's masks without instance hints: it names its own nodes)
+    finds the milk in the closed fridge; the plan opens the fridge, and its steps on the milk's node
+    act on the object where the robot saw that node, resolved once the fridge is open."""
+    from runtime.explore.explorer import Explorer
+    from runtime.explore.perception import Detection, OracleVision
+
+    class Hintless(OracleVision):
+        def detect(self, view):
+            return [Detection(d.label, d.mask, d.score, None) for d in super().detect(view)]
+
+    _scene(world, objects=[{"id": "milk", "on": "fridge"}])
+    table = {"pick up the milk": [("pickup", "milk")]}
+    agent = _agent(world, table)
+    agent.cfg = {**agent.cfg, "initial_look_around": False}
+    agent.explorer_factory = lambda w: Explorer(w, backend=Hintless())
+    agent.start()
+    turn = agent.handle("pick up the milk")
+    assert turn.question is not None, turn.says  # not in view: ask, then explore
+    turn = agent.handle("yes")
+    steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert not agent.explorer.tracks_instances and agent.explorer.graph.find("milk")  # its own nodes
+    assert world.held == "milk", steps
+    assert [(s.action, s.grounded) for s in turn.steps if s.target == "milk"] == [
+        ("goto", "instance"),
+        ("pickup", "instance"),
+    ], steps
 
 
 def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):

@@ -666,12 +666,14 @@ class BeastAgent:
         if a.action not in INTERACTIONS or sym in ("none", "previous") or sym in self.onto.kinds["direction"]:
             return sym, "symbol"
         symbol = instance_symbol(sym)
+        if a.origin == "plan" and "node" in a.meta and (planned := self._ground_plan_node(a)) is not None:
+            return planned
         t0 = time.perf_counter()
         det = self._ground_in(self.obs, a, symbol) if a.origin != "plan" or sym == symbol else None
         turn.timing["ground_ms"] += (time.perf_counter() - t0) * 1000
         if det is not None:
             return det.mask, "mask"
-        if a.origin == "plan" and not a.meta.get("by_mask"):
+        if a.origin == "plan" and "node" not in a.meta:
             return sym, "instance"  # the agent's own scene graph names the instance (cup_2)
         here = tuple(self.obs.robot_pose)
         fixture = symbol if symbol in self.onto.kinds["fixture"] else PART_FIXTURE.get(symbol)
@@ -1045,16 +1047,9 @@ class BeastAgent:
         return True
 
     def _plan_step(self, act: str, node: str, a: AgentAction, symbol: str) -> AgentAction:
-        """One retrieval-plan step as an agent action.
-
-        An oracle graph's node is the world's instance id (``cup_2``): the step acts on it. A learned
-        graph names its own nodes, and its belief can be wrong (the bottle "inside the cabinet" that
-        stands on the sink): a ``goto`` to one of its movables drives to the fixture the graph has it
-        on or in (else the fixture nearest where it was seen), and every other step on a movable is
-        grounded by mask there, like the user's own actions. Acting on the class name instead let the
-        world resolve it to its own instance wherever that stood (176 of the 351 learned `fast`
-        successes at c36c8b7 followed a plan whose first "where" was wrong).
-        """
+        """One retrieval-plan step as an agent action: on the world's instance for an oracle graph's
+        node (``cup_2``); on a learned graph's movable node, resolved when the step runs
+        (``_ground_plan_node``), never by handing the world the class name."""
         sym = instance_symbol(node)
         colour = a.colour if sym == symbol else None
         meta: dict[str, Any] = {"plan_for": symbol}
@@ -1062,11 +1057,26 @@ class BeastAgent:
             return AgentAction(
                 act, node if self.explorer.tracks_instances else sym, a.instruction, colour, "plan", meta=meta
             )
-        if act == "goto":
+        return AgentAction(act, sym, a.instruction, colour, "plan", meta={**meta, "node": node})
+
+    def _ground_plan_node(self, a: AgentAction) -> tuple[str, str] | None:
+        """A learned graph's plan step on one of its movables (its ``bottle_7``): the object where the
+        robot saw the node (``Explorer.world_object``, the resolution the explorer's own actions
+        use; resolved now, after the plan's earlier steps opened what hid it). With nothing there
+        (the bottle "inside the cabinet" stands on the sink), a ``goto`` drives to the fixture the
+        graph has it on or in (else the one nearest where it was seen); any other step is grounded
+        like the user's own actions (None). Handing the world the class name instead let it resolve
+        the name to its own instance wherever that stood (176 of the 351 learned `fast` successes at
+        c36c8b7 followed a plan whose first "where" was wrong)."""
+        node = a.meta["node"]
+        obj = self.explorer.world_object(node) if self.explorer is not None else None
+        if obj is not None:
+            return obj, "instance"
+        if a.action == "goto" and self.explorer is not None:
             fixture = self._graph_fixture(node)
             if fixture is not None:
-                return AgentAction("goto", fixture, a.instruction, origin="plan", meta={**meta, "for_node": sym})
-        return AgentAction(act, sym, a.instruction, colour, "plan", meta={**meta, "by_mask": True})
+                return fixture, "symbol"
+        return None
 
     def _graph_fixture(self, node: str) -> str | None:
         """The fixture a learned graph has ``node`` on or in (through what it stands on), else the fixture

@@ -448,6 +448,19 @@ class Explorer:
         learned backend names nodes itself (``cup_2`` is its second cup, not the world's)."""
         return bool(self.memory.nodes) and all(n.hint is not None for n in self.memory.nodes.values())
 
+    def world_object(self, node: str) -> str | None:
+        """The world's object a movable node stands for: an oracle node is the world's instance id; a
+        learned node, the movable where it was seen (``_world_target``'s resolution, the one the
+        explorer's own actions use), None when nothing stands there now."""
+        if self.tracks_instances:
+            return node
+        if node not in self._targets:
+            best = self._object_at(node)
+            if best is None:
+                return None
+            self._targets[node] = best
+        return self._targets[node]
+
     def colour_of(self, node: str) -> str | None:
         """The colour word perception saw most often on ``node`` (None when never sure)."""
         n = self.memory.nodes.get(node)
