@@ -323,8 +323,10 @@ class _WrongLearnedGraph:
     def exists(self, symbol):
         return self.graph.exists(symbol)
 
+    there = None  # what stands where it saw its bottle: nothing (the cabinet is empty)
+
     def world_object(self, node):
-        return None  # nothing stands where it has the bottle (the cabinet)
+        return self.there
 
     def retrieval_plan(self, symbol, instances=False, colour=None):
         return [("goto", "cabinet"), ("open", "cabinet"), ("goto", "bottle_7"), ("pickup", "bottle_7")]
@@ -360,6 +362,35 @@ def test_a_learned_graphs_plan_is_followed_where_the_graph_has_the_object_not_wh
     steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
     assert world.held == "bottle", steps
     assert [s for s in turn.steps if s.grounded == "instance" and "bottle" in s.target] == [], steps
+
+
+def test_a_learned_graphs_node_that_is_another_thing_is_dropped_and_the_object_searched_for(world):
+    """The learned graph's "bottle" is the cup on the counter (a misdetection): the plan's goto
+    reaches the cup; the agent does not take that for the bottle (nor pick up the cup for it), drops
+    the node and asks to search, and the search finds the bottle on the sink."""
+
+    class CupSeenAsBottle(_WrongLearnedGraph):
+        there = "cup"
+
+    _scene(world, objects=[{"id": "bottle", "on": "sink"}, {"id": "cup", "on": "counter"}])
+    world.execute([("goto", "fridge")])
+    table = {"pick up the bottle": [("pickup", "bottle")]}
+    agent = _agent(world, table)
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.explorer_factory = CupSeenAsBottle
+    agent.start()
+    assert "bottle" not in agent.obs.visible  # the premise
+    turn = agent.handle("pick up the bottle")
+    said = []
+    for _ in range(4):  # questions to search: yes
+        said += [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+        if turn.question is None:
+            break
+        turn = agent.handle("yes")
+    assert world.held == "bottle", said
+    assert ("goto", "bottle", "instance", "at cup") in said, said  # the plan went where the graph saw it
+    assert "holding cup" not in [m for *_, m in said] or ("on", "cup", "counter") in set(world.predicates())
+    assert "bottle_7" in agent._bad_nodes
 
 
 def test_a_learned_graphs_plan_acts_on_the_object_where_the_graph_saw_it(world):

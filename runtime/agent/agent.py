@@ -186,6 +186,7 @@ class BeastAgent:
         self._grounded: tuple[Any, np.ndarray] | None = None  # (observation, mask) of the last mask chosen
         self._avoid: dict[str, list[tuple[np.ndarray, float]]] = {}  # symbol -> (point, radius): another object
         self._avoid_ids: dict[str, set[str]] = {}  # symbol -> instances the world named when asked for it
+        self._bad_nodes: set[str] = set()  # learned graph nodes whose object turned out to be another class
         # the object last asked for that no action has reached since (not seen, search declined or
         # failed): "pick it up" right after "go to the milk" means the milk, not the last thing touched
         self._sought: str | None = None
@@ -493,6 +494,8 @@ class BeastAgent:
         action again without it. False when the target was right (or nothing can be done)."""
         asked = instance_symbol(a.target)
         got = instance_symbol(res.resolved) if res.resolved else None
+        if how == "instance" and "node" in a.meta and got not in (None, asked):
+            return self._wrong_node(a, got, res, turn)
         if (
             how not in ("mask", "wrist")
             or got is None
@@ -529,6 +532,25 @@ class BeastAgent:
                 self._ask_find(a, asked, turn)
             return False
         a.retries += 1
+        self.queue.push_front(a)
+        return True
+
+    def _wrong_node(self, a: AgentAction, got: str, res: Any, turn: Turn) -> bool:
+        """A learned graph's node was another thing (its "cereal" is the can: a misdetection): the node
+        is not used again, a wrong pickup is put back, and the step is grounded again the way the
+        user's own actions are (a mask, the wrist camera, else a search). False when not recovering."""
+        if not self.cfg.get("recover_wrong_target", False) or a.meta["node"] in self._bad_nodes:
+            return False
+        asked = instance_symbol(a.target)
+        self._bad_nodes.add(a.meta["node"])
+        self._avoid_ids.setdefault(asked, set()).add(res.resolved)
+        if a.action == "pickup" and res.success:
+            turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
+            here, back = self._set_down(turn)
+            if not back.success:
+                turn.says.append(self.dialog.error(back.status, here))
+                turn.failed = True
+                self._stop(clear=True)
         self.queue.push_front(a)
         return True
 
@@ -1069,6 +1091,8 @@ class BeastAgent:
         the name to its own instance wherever that stood (176 of the 351 learned `fast` successes at
         c36c8b7 followed a plan whose first "where" was wrong)."""
         node = a.meta["node"]
+        if node in self._bad_nodes:
+            return None
         obj = self.explorer.world_object(node) if self.explorer is not None else None
         if obj is not None:
             return obj, "instance"
