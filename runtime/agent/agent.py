@@ -510,12 +510,7 @@ class BeastAgent:
         self._avoid_ids.setdefault(asked, set()).add(res.resolved)
         put_back = a.action == "pickup" and res.success
         if put_back:  # holding the wrong thing: put it back where it was taken
-            turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
-            here, back = self._set_down(turn)
-            if not back.success:
-                turn.says.append(self.dialog.error(back.status, here))
-                turn.failed = True
-                self._stop(clear=True)
+            self._put_back_wrong(got, asked, turn)
             point = self.world.target_point(res.resolved)  # where the hand let it go
         if point is not None:  # a mask's centre may lie anywhere on the object: its size counts
             r = float(self.cfg.get("wrong_target_radius_m", 0.08)) + self.world.object_radius(res.resolved)
@@ -545,14 +540,19 @@ class BeastAgent:
         self._bad_nodes.add(a.meta["node"])
         self._avoid_ids.setdefault(asked, set()).add(res.resolved)
         if a.action == "pickup" and res.success:
-            turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
-            here, back = self._set_down(turn)
-            if not back.success:
-                turn.says.append(self.dialog.error(back.status, here))
-                turn.failed = True
-                self._stop(clear=True)
+            self._put_back_wrong(got, asked, turn)
         self.queue.push_front(a)
         return True
+
+    def _put_back_wrong(self, got: str, asked: str, turn: Turn) -> None:
+        """Holding ``got`` where ``asked`` was meant: say so and set it down (``_set_down``); stop the
+        instruction when it cannot be set down."""
+        turn.says.append(self.dialog.say("wrong_object", held=got, object=asked))
+        here, back = self._set_down(turn)
+        if not back.success:
+            turn.says.append(self.dialog.error(back.status, here))
+            turn.failed = True
+            self._stop(clear=True)
 
     def _set_down(self, turn: Turn) -> tuple[str, Any]:
         """Put what is in the hand on ``_put_back_surface`` (driving there first unless the robot

@@ -124,13 +124,7 @@ class Explorer:
         resolving a mask to the instance under it, with a 3-D point for the mask. Resolved once per
         node, so the object a node was lifted as is the one put back.
         """
-        if node in self._targets:
-            return self._targets[node]
-        best = self._object_at(node)
-        if best is None:
-            return node
-        self._targets[node] = best
-        return best
+        return self.world_object(node) or node
 
     def _visible_movables(self) -> list[str]:
         """The world's movables the camera can have seen: not held, not under a cup, not inside a shut
@@ -450,8 +444,8 @@ class Explorer:
 
     def world_object(self, node: str) -> str | None:
         """The world's object a movable node stands for: an oracle node is the world's instance id; a
-        learned node, the movable where it was seen (``_world_target``'s resolution, the one the
-        explorer's own actions use), None when nothing stands there now."""
+        learned node, the movable where it was seen, resolved once (the one ``_world_target`` hands the
+        explorer's own actions), None when nothing stands there now."""
         if self.tracks_instances:
             return node
         if node not in self._targets:
