@@ -19,6 +19,7 @@ from runtime.agent.agent import ActionPredictor, BeastAgent, load_agent_config
 from runtime.agent.dialog import NO, OTHER, YES, DialogManager, classify_dialog_act
 from runtime.agent.history import ActionHistory, HistoryEntry
 from runtime.agent.missions import Checkpoint, SuiteError, make_suite, read_suite, run_mission, write_suite
+from runtime.explore.explorer import ExplorationError
 from sim.ontology import default_ontology
 from sim.scene import ObjectSpec, sample_scene
 from sim.world import resolve_by_iou
@@ -328,7 +329,9 @@ class _WrongLearnedGraph:
     def world_object(self, node):
         return self.there
 
-    def retrieval_plan(self, symbol, instances=False, colour=None):
+    def retrieval_plan(self, symbol, instances=False, colour=None, exclude=()):
+        if "bottle_7" in exclude:
+            raise ExplorationError("there is no bottle in the scene graph")
         return [("goto", "cabinet"), ("open", "cabinet"), ("goto", "bottle_7"), ("pickup", "bottle_7")]
 
 

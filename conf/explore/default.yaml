@@ -39,6 +39,8 @@ memory:
   carve_depth_tolerance: 0.04  # a node is seen through when the view's depth is beyond it by this much
   carve_fraction: 0.6        # ... for at least this fraction of its projected points -> removed
   carve_min_points: 8
+  plan_slack: 1.5            # a learned fixture mask's points count within this x the floor plan's footprint radius of its centre ...
+  plan_slack_open: 3.5       # ... this x while the fixture is open (a door swung out); the rest is a misdetection
 
 relations:
   support_gap: 0.05          # an object's bottom within this of a support's top counts as "on"

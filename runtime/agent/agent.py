@@ -1053,7 +1053,7 @@ class BeastAgent:
             return False
         a.meta["planned"] = True
         try:
-            plan = self.explorer.retrieval_plan(symbol, instances=True, colour=a.colour)
+            plan = self.explorer.retrieval_plan(symbol, instances=True, colour=a.colour, exclude=self._bad_nodes)
         except Exception:  # noqa: BLE001  (a part or fixture: no plan to follow)
             return False
         node = plan[-1][1]

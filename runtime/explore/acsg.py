@@ -406,7 +406,7 @@ def infer_relations(
                 support = ("inside" if lab in BOWLS else "on", s)
                 break
         if support is None:
-            best_top = -1e9
+            best_top, tightest = -1e9, np.inf
             m = float(r["inside_margin"])
             for f in fixtures:
                 fp = footprints[f]
@@ -415,11 +415,12 @@ def infer_relations(
                 if not inside_xy:
                     continue
                 if lab in CONTAINERS:
-                    if fp.z[0] + m <= c[2] <= fp.z[1] - m:
-                        support = ("inside", f)
-                        break
+                    # where footprints overlap, the smallest box holding it is the one it is in
+                    area = float(fp.half.prod())
+                    if fp.z[0] + m <= c[2] <= fp.z[1] - m and area < tightest:
+                        tightest, support = area, ("inside", f)
                     continue
-                if fp.z[0] - 0.01 <= lo[2] <= fp.z[1] + gap and fp.z[1] > best_top:
+                if tightest == np.inf and fp.z[0] - 0.01 <= lo[2] <= fp.z[1] + gap and fp.z[1] > best_top:
                     best_top, support = fp.z[1], ("on", f)
         if support is not None:
             graph.add_edge(n, support[1], support[0])

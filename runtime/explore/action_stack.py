@@ -97,6 +97,10 @@ class ActionModule:
         n = 0
         skipped: str | None = None
         for action, target in steps:
+            try:
+                self.resolve(target)
+            except KeyError as e:  # a learned node with nothing where it was seen: nothing to act on
+                return PrimitiveResult(False, "TargetInaccessible", str(e).strip("'\""), n)
             if action == "goto" and self._reachable(target):
                 skipped = target  # within reach by distance: try from here first
                 continue

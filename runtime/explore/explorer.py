@@ -12,9 +12,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,7 +28,7 @@ from runtime.explore.acsg import ActionConditionedSceneGraph, action_id, infer_r
 from runtime.explore.action_stack import ActionModule, ActionStack, StackEntry
 from runtime.explore.decision import DecisionModule, fixture_frame, handle_of, make_decision
 from runtime.explore.memory import VoxelMap
-from runtime.explore.perception import Perception, View, VisionBackend
+from runtime.explore.perception import InstanceCloud, Perception, View, VisionBackend
 from sim import state as st
 from sim.objects import instance_symbol
 from sim.ontology import default_ontology
@@ -122,9 +123,17 @@ class Explorer:
         the robot points at where it saw it and the world resolves the movable object there, the
         one nearest the node's centroid within ``actions.resolve_radius_m``: the Arena's way of
         resolving a mask to the instance under it, with a 3-D point for the mask. Resolved once per
-        node, so the object a node was lifted as is the one put back.
+        node, so the object a node was lifted as is the one put back. A learned movable node with no
+        object where it was seen is acted on as nothing (KeyError): its id handed to the world would
+        be resolved by name to the world's own instance of that id, wherever that stands.
         """
-        return self.world_object(node) or node
+        obj = self.world_object(node)
+        if obj is not None:
+            return obj
+        n = self.memory.nodes.get(node)
+        if n is not None and n.hint is None and n.kind == "movable":
+            raise KeyError(f"no object where the {node} was seen")
+        return node
 
     def _visible_movables(self) -> list[str]:
         """The world's movables the camera can have seen: not held, not under a cup, not inside a shut
@@ -158,8 +167,8 @@ class Explorer:
         with it, so the look at the emptied spot does not carve them away as gone."""
         if self.tracks_instances:
             return []
-        target = self._world_target(node)
-        if node not in self._targets:  # not resolved to any object: nothing will move
+        target = self.world_object(node)
+        if target is None:  # not resolved to any object: nothing will move
             return []
         seen = self._visible_movables()  # once for every node, not per node
         return [n for n in self.memory.nodes if n != node and self._object_at(n, seen) == target]
@@ -171,7 +180,7 @@ class Explorer:
         for view in views:
             if self.frames is not None:
                 self.frames.append((view.name, view.rgb))
-            ch = self.memory.integrate(view, self.perception.lift(view))
+            ch = self.memory.integrate(view, self._on_floor_plan(self.perception.lift(view)))
             for nid in ch["added"]:
                 n = self.memory.nodes[nid]
                 self.graph.add_object(nid, n.label, n.kind)
@@ -188,6 +197,29 @@ class Explorer:
         infer_relations(self.graph, self.memory, self.cfg, changed)
         self._rel_step = self.memory.step
         return added
+
+    def _on_floor_plan(self, clouds: list[InstanceCloud]) -> list[InstanceCloud]:
+        """A learned fixture mask's points where the floor plan has that fixture (a kitchen has one of
+        each, so every mask of the label fuses into one node): within ``memory.plan_slack`` times the
+        footprint's radius of its centre, ``memory.plan_slack_open`` while it is open (a swung door).
+        A "cabinet" mask on the microwave across the room is a misdetection; fused, it stretched the
+        cabinet over the whole room and everything seen anywhere was "inside the cabinet"."""
+        plan = wr.unwrap(self.world).fixture_map()
+        m = self.cfg["memory"]
+        out = []
+        for c in clouds:
+            if c.hint is not None or c.label not in plan or self.memory.kind_of(c.label) != "fixture":
+                out.append(c)
+                continue
+            x, y, r = plan[c.label]
+            node = self.memory.nodes.get(c.label)
+            slack = float(m.get("plan_slack_open" if node is not None and node.articulated else "plan_slack", 1.5))
+            keep = np.hypot(c.points[:, 0] - x, c.points[:, 1] - y) <= slack * r + self.memory.size
+            if keep.all():
+                out.append(c)
+            elif keep.any():
+                out.append(dataclasses.replace(c, points=c.points[keep]))
+        return out
 
     def scan(self) -> list[str]:
         """Look at the scene from every static viewpoint (one in front of each fixture)."""
@@ -460,14 +492,21 @@ class Explorer:
         n = self.memory.nodes.get(node)
         return n.colour_name if n is not None else None
 
-    def retrieval_plan(self, target: str, instances: bool = False, colour: str | None = None) -> list[tuple[str, str]]:
+    def retrieval_plan(
+        self, target: str, instances: bool = False, colour: str | None = None, exclude: Iterable[str] = ()
+    ) -> list[tuple[str, str]]:
         """Ontology actions that reach ``target``: preconditions, openings, lifts, then the pickup.
 
-        With ``colour`` ("the green cup") the node of that colour is preferred over the first one.
+        Of several nodes of ``target`` (a learned detector's weak masks of the class on other things
+        make more), the one perception was most confident of (``MemoryNode.score``; the oracle's are
+        all 1, so its first), not one of ``exclude`` (nodes found to be something else). With
+        ``colour`` ("the green cup") the node of that colour is preferred.
         """
-        ids = self.graph.find(target)
+        skip = set(exclude)
+        ids = [n for n in self.graph.find(target) if n not in skip]
         if not ids:
             raise ExplorationError(f"there is no {target} in the scene graph")
+        ids.sort(key=lambda n: -self.memory.nodes[n].score if n in self.memory.nodes else 0.0)
         node = next((n for n in ids if colour and self.colour_of(n) == colour), ids[0])
         if self.graph.objects[node].kind != "movable":
             raise ExplorationError(f"{target} is a {self.graph.objects[node].kind}, not something to pick up")

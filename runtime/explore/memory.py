@@ -87,6 +87,8 @@ class MemoryNode:
     last_seen: int = 0
     colour: np.ndarray = field(default_factory=lambda: np.zeros(3))
     colour_votes: dict[str, int] = field(default_factory=dict)  # colour word per view that saw it
+    score: float = 0.0  # the most confident detection fused into it
+    views: int = 0  # how many views saw it
 
     @property
     def colour_name(self) -> str | None:
@@ -229,6 +231,8 @@ class VoxelMap:
                     node.static = grown
                     node.changed = self.step
             node.last_seen = self.step
+            node.score = max(node.score, float(c.score))
+            node.views += 1
             node.colour = c.colour
             if c.colour_name is not None:
                 node.colour_votes[c.colour_name] = node.colour_votes.get(c.colour_name, 0) + 1

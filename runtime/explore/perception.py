@@ -63,6 +63,7 @@ class InstanceCloud:
     view: str
     colour: np.ndarray = field(default_factory=lambda: np.zeros(3))
     colour_name: str | None = None  # the mask's colour word (runtime.grounding's HSV table), None when unsure
+    score: float = 1.0  # the detector's confidence in the mask (the oracle's: 1)
 
 
 class VisionBackend(Protocol):
@@ -271,6 +272,7 @@ class Perception:
                     view.name,
                     colours.mean(axis=0) if len(colours) else np.zeros(3),
                     detect_colour(view.rgb, det.mask, self._colours),
+                    float(det.score),
                 )
             )
         return out
