@@ -11,6 +11,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from runtime.explore import world_rules as wr  # noqa: E402
@@ -558,3 +559,75 @@ def test_a_lift_looks_under_the_object_when_the_box_it_is_said_to_be_in_is_shut(
     ex.explore()
     assert st.is_open(world, "cabinet") is False
     assert ("pick:cup", "apple", "reveals") in ex.graph.edges, ex.report.failures
+
+
+def test_a_learned_fixture_mask_far_from_the_floor_plans_fixture_is_not_fused_into_it(world):
+    """A kitchen has one of each fixture, so every learned mask of a label fuses into one node. A
+    "cabinet" mask on the microwave across the room stretched the cabinet over it (find_hidden-000: the
+    learned cabinet, fridge, microwave and table each spanned the 4.4 m room, and everything was
+    "inside the cabinet"). Only the points where the floor plan has the cabinet count; the mug in the
+    microwave is inside the microwave."""
+
+    class CallsTheMicrowaveACabinet(Hintless):
+        def detect(self, view):
+            dets = super().detect(view)
+            return dets + [Detection("cabinet", d.mask, 0.6, None) for d in dets if d.label == "microwave"]
+
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "mug", "on": "microwave"}]))
+    ex = Explorer(rw, backend=CallsTheMicrowaveACabinet(8))
+    plan = world.fixture_map()
+    for f in ("microwave", "cabinet"):
+        rw.execute([("goto", f)])
+        ex.perceive([ex.perception.scan_view(f"scan_{f}")])
+    assert "cabinet" in ex.memory.nodes and "microwave" in ex.memory.nodes
+    x, y, r = plan["cabinet"]
+    pts = ex.memory.points("cabinet")
+    far = np.hypot(pts[:, 0] - x, pts[:, 1] - y) > 1.5 * r + ex.memory.size
+    assert not far.any(), f"{far.sum()} cabinet voxels far from the floor plan's cabinet"
+    mx, my, _ = plan["microwave"]
+    assert not ex.memory.footprint("cabinet").contains_xy(np.array([[mx, my, 0.0]]))[0]
+    rw.execute([("goto", "microwave"), ("open", "microwave")])
+    ex.memory.set_articulated("microwave", True)
+    ex.perceive([ex.perception.inside_view("microwave", "inspect_microwave")])
+    mugs = ex.graph.find("mug")
+    assert mugs and ex.graph.support_of(mugs[0]) == ("inside", "microwave"), [ex.graph.support_of(m) for m in mugs]
+
+
+def test_retrieval_plan_takes_the_most_confident_node_and_not_one_found_to_be_something_else(world):
+    """A learned detector's weak masks of the class on other things make extra nodes; the plan goes
+    for the one perception was surest of, and past one the agent found to be something else."""
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "cup", "on": "table"}, {"id": "cup_2", "on": "counter"}]))
+    ex = Explorer(rw, backend=Hintless(8))
+    for f in ("table", "counter"):
+        rw.execute([("goto", f)])
+        ex.perceive([ex.perception.scan_view(f"scan_{f}")])
+    cups = sorted(ex.graph.find("cup"))
+    assert len(cups) == 2, cups
+    ex.memory.nodes[cups[0]].score, ex.memory.nodes[cups[1]].score = 0.2, 0.7
+    assert ex.retrieval_plan("cup", instances=True)[-1] == ("pickup", cups[1])
+    assert ex.retrieval_plan("cup", instances=True, exclude={cups[1]})[-1] == ("pickup", cups[0])
+    with pytest.raises(ExplorationError, match="no cup"):
+        ex.retrieval_plan("cup", instances=True, exclude=set(cups))
+
+
+def test_a_learned_node_with_nothing_where_it_was_seen_is_never_handed_to_the_world_by_its_id(world):
+    """The explorer names the counter's cup_2 `cup` (its first cup); the world has a `cup` of its own
+    on the table. With nothing left where the node was seen, its id handed to the world was resolved
+    to the table's cup: a lift of an object the robot never saw there. It is nothing to act on."""
+    rw = wr.RuledWorld(world)
+    rw.reset(spec([{"id": "cup", "on": "table"}, {"id": "cup_2", "on": "counter"}]))
+    ex = Explorer(rw, backend=Hintless(8))
+    rw.execute([("goto", "counter")])
+    ex.perceive([ex.perception.scan_view("scan_counter")])
+    assert "cup" in ex.memory.nodes and ex.world_object("cup") == "cup_2"
+    ex._targets.clear()
+    ex.memory.centroid = lambda n: np.array([0.0, 0.0, 3.0])  # nothing is where it was seen now
+    before = state_snapshot(rw)
+    res = ex.actions.pick_to_idle("cup", "counter")
+    assert not res.ok and res.status == "TargetInaccessible", res
+    with pytest.raises(KeyError):
+        ex._world_target("cup")
+    assert ex.actions._run([("goto", "cup"), ("pickup", "cup")]).status == "TargetInaccessible"
+    assert world.held is None and state_snapshot(rw) == before
