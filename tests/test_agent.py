@@ -396,6 +396,48 @@ def test_a_learned_graphs_node_that_is_another_thing_is_dropped_and_the_object_s
     assert "bottle_7" in agent._bad_nodes
 
 
+def test_a_learned_graphs_next_node_of_the_object_is_followed_when_the_first_is_another_thing(world):
+    """The learned graph has two bottles: the one it is surest of is the cup on the counter (a
+    misdetection), the other is the bottle on the sink. The plan's goto reaches the cup; the agent
+    drops that node and follows the graph's next bottle, without a search or a question."""
+
+    class TwoBottles(_WrongLearnedGraph):
+        def __init__(self, world):
+            super().__init__(world)
+            self.graph.add_object("counter", "counter", "fixture")
+            self.graph.add_object("sink", "sink", "fixture")
+            self.graph.remove_edges("bottle_7", ("inside",))
+            self.graph.add_edge("bottle_7", "counter", "on")
+            self.graph.add_object("bottle_8", "bottle", "movable")
+            self.graph.add_edge("bottle_8", "sink", "on")
+
+        def world_object(self, node):
+            return {"bottle_7": "cup", "bottle_8": "bottle"}.get(node)
+
+        def retrieval_plan(self, symbol, instances=False, colour=None, exclude=()):
+            node = next((n for n in ("bottle_7", "bottle_8") if n not in exclude), None)
+            if node is None:
+                raise ExplorationError("there is no bottle in the scene graph")
+            return [("goto", node), ("pickup", node)]
+
+    _scene(world, objects=[{"id": "bottle", "on": "sink"}, {"id": "cup", "on": "counter"}])
+    world.execute([("goto", "fridge")])
+    agent = _agent(world, {"pick up the bottle": [("pickup", "bottle")]})
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.explorer_factory = TwoBottles
+    agent.start()
+    assert "bottle" not in agent.obs.visible  # the premise
+    turn = agent.handle("pick up the bottle")
+    if turn.question is not None:  # may I search: yes
+        turn = agent.handle("yes")
+    said = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert world.held == "bottle" and turn.question is None, said
+    assert said[0][:3] == ("goto", "bottle", "instance") and said[0][3].startswith("at cup"), said
+    assert ("pickup", "bottle", "instance", "holding bottle") in said, said
+    assert agent._bad_nodes == {"bottle_7"}
+    assert not [s for s in turn.steps if s.grounded == "viewpoint"], said  # no search by viewpoints
+
+
 def test_a_learned_graphs_plan_acts_on_the_object_where_the_graph_saw_it(world):
     """A learned-style explorer (the oracle's masks without instance hints: it names its own nodes)
     finds the milk in the closed fridge; the plan opens the fridge, and its steps on the milk's node

@@ -25,6 +25,7 @@ explore_on_find: true        # RoboEXP: build the ACSG when a find starts and re
 find:
   max_viewpoints: 13         # static viewpoints visited before giving up
   filler_every: 2            # "I'm still looking" at every other viewpoint
+  plan_nodes: 3              # a learned graph's nodes of the asked-for object tried, most confident first, before grounding it by mask
 tip_every_turns: 6           # the go-back-to tip, at most once per this many turns
 parse_threshold: null        # predictor confidence below which a parse is `unsure none` (null: the bundle's)
 

@@ -13,7 +13,7 @@ so every world-changing action acts on the observation returned after the previo
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -65,6 +65,12 @@ class ActionQueue:
 
     def peek(self) -> AgentAction | None:
         return self._q[0] if self._q else None
+
+    def remove(self, drop: Callable[[AgentAction], bool]) -> list[AgentAction]:
+        """Take out the queued actions ``drop`` says to, keeping the others' order; the ones taken."""
+        gone = [a for a in self._q if drop(a)]
+        self._q = deque(a for a in self._q if not drop(a))
+        return gone
 
     def clear(self) -> list[AgentAction]:
         dropped = list(self._q)

@@ -541,7 +541,34 @@ class BeastAgent:
         self._avoid_ids.setdefault(asked, set()).add(res.resolved)
         if a.action == "pickup" and res.success:
             self._put_back_wrong(got, asked, turn)
-        self.queue.push_front(a)
+        if not self._next_node(a, turn):
+            self.queue.push_front(a)
+        return True
+
+    def _next_node(self, a: AgentAction, turn: Turn) -> bool:
+        """The plan's node of the asked-for object was something else: follow the graph's next node of
+        it (``retrieval_plan`` past the bad ones, most confident first) in place of what was left of the
+        plan for the old one, up to ``find.plan_nodes`` nodes in all. False when the node was a cover on
+        the way, no node is left, or enough were tried: the step is then grounded the user's way."""
+        old, symbol = a.meta["node"], instance_symbol(a.target)
+        tried = int(a.meta.get("nodes_tried", 1))
+        if a.meta.get("plan_for") != symbol or tried >= int(self.cfg["find"].get("plan_nodes", 3)):
+            return False
+        try:
+            plan = self.explorer.retrieval_plan(symbol, instances=True, colour=a.colour, exclude=self._bad_nodes)
+        except Exception:  # noqa: BLE001  (no other node of it)
+            return False
+        rest = self.queue.remove(lambda q: q.meta.get("node") == old)
+        node = plan[-1][1]
+        where = self.explorer.graph.support_of(node)
+        where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
+        turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
+        steps = [self._plan_step(act, tgt, a, symbol) for act, tgt in plan]
+        if a.action != "pickup" and not any(q.action == "pickup" for q in rest):
+            steps = steps[:-1]  # the old plan went there and no further: so does this one
+        for step in steps:
+            step.meta["nodes_tried"] = tried + 1
+        self.queue.push_front(steps)
         return True
 
     def _put_back_wrong(self, got: str, asked: str, turn: Turn) -> None:
