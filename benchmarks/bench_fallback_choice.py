@@ -33,6 +33,31 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
 
+from sim.camera import backproject  # noqa: E402
+from train.vision.detection import Detection  # noqa: E402
+
+
+def mask_extent(mask: np.ndarray, depth: np.ndarray, K: np.ndarray, T: np.ndarray) -> float:
+    """How large, in metres, the thing under ``mask`` is: twice the 90th-percentile distance of its
+    back-projected points from their median (edge pixels that bleed onto the background count little);
+    0 when the mask has no valid depth."""
+    p = backproject(depth, K, T, mask)
+    if len(p) == 0:
+        return 0.0
+    return 2.0 * float(np.percentile(np.linalg.norm(p - np.median(p, axis=0), axis=1), 90))
+
+
+def explained_by_other(det: Detection, detections: list[Detection], score_threshold: float, cover: float = 0.5) -> bool:
+    """Whether a confident mask (``score_threshold`` or more) of another class covers ``cover`` or more of
+    ``det``'s pixels: a weak "bottle" on the trash can the detector is sure of is the trash can."""
+    area = det.area
+    if area == 0:
+        return False
+    return any(
+        d.label != det.label and d.score >= score_threshold and np.logical_and(d.mask, det.mask).sum() >= cover * area
+        for d in detections
+    )
+
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -46,10 +71,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cache", default="", help="an .npz of the detections (written when missing)")
     args = ap.parse_args(argv)
     from eval.vision_metrics import iou
-    from runtime.grounding import MaskRCNNBackend, mask_extent, vision_classes
-    from runtime.grounding import explained_by_other as explained
+    from runtime.grounding import MaskRCNNBackend, vision_classes
     from sim.ontology import default_ontology
-    from train.vision.detection import Detection
     from train.vision.render_dataset import load_split
 
     movables = [c for c in vision_classes() if c in default_ontology().kinds["movable"]]
@@ -91,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
             weak = [d for d in dets if d.label == cls and d.score >= args.fallback and d.area > 0]
             pools = {
                 "best": weak,
-                "explained": [d for d in weak if not explained(d, dets, args.threshold)],
+                "explained": [d for d in weak if not explained_by_other(d, dets, args.threshold)],
             }
             pools["explained+size"] = [
                 d

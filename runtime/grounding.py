@@ -164,30 +164,6 @@ def _points(det: Detection, depth: np.ndarray, K: np.ndarray, T: np.ndarray) -> 
     return backproject(depth, K, T, det.mask)
 
 
-def mask_extent(mask: np.ndarray, depth: np.ndarray, K: np.ndarray, T: np.ndarray) -> float:
-    """How large, in metres, the thing under ``mask`` is: twice the 90th-percentile distance of its
-    back-projected points from their median (edge pixels that bleed onto the background count little);
-    0 when the mask has no valid depth."""
-    from sim.camera import backproject
-
-    p = backproject(depth, K, T, mask)
-    if len(p) == 0:
-        return 0.0
-    return 2.0 * float(np.percentile(np.linalg.norm(p - np.median(p, axis=0), axis=1), 90))
-
-
-def explained_by_other(det: Detection, detections: list[Detection], score_threshold: float, cover: float = 0.5) -> bool:
-    """Whether a confident mask (``score_threshold`` or more) of another class covers ``cover`` or more of
-    ``det``'s pixels: a weak "bottle" on the trash can the detector is sure of is the trash can."""
-    area = det.area
-    if area == 0:
-        return False
-    return any(
-        d.label != det.label and d.score >= score_threshold and np.logical_and(d.mask, det.mask).sum() >= cover * area
-        for d in detections
-    )
-
-
 def _median_depth(det: Detection, depth: np.ndarray | None) -> float:
     if depth is None:
         return 1.0 / max(det.area, 1)  # no depth: the larger mask is the closer one
