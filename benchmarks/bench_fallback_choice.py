@@ -12,9 +12,10 @@ lands on under each rule: a true instance of the class (mask IoU >= 0.5), someth
 - ``best``: the most confident weak mask (the runtime's rule before this benchmark);
 - ``explained``: the same, among the weak masks that no confident (>= the threshold) mask of another
   class covers for half their pixels or more (a 0.1 "bottle" on the trash can the detector is sure of);
-- ``explained+size``: also not larger in the world than the class ever is: the mask's back-projected
+- ``size``: the most confident weak mask not larger in the world than the class ever is: the mask's back-projected
   extent (the 90th percentile distance from its median point, both ways) over the class's largest in
-  the split's ground truth of the train split times 1.5.
+  the train split's ground truth times ``--size-slack`` (1.5);
+- ``explained+size``: both.
 
 Detections are cached (``--cache``) so the rules can be compared again without the model.
 """
@@ -26,6 +27,7 @@ import os
 import sys
 from collections import Counter, defaultdict
 from pathlib import Path
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
@@ -68,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--proposals", type=int, default=300)
     ap.add_argument("--threshold", type=float, default=0.5)
     ap.add_argument("--fallback", type=float, default=0.1)
+    ap.add_argument("--size-slack", type=float, default=1.5, help="the size rule's bound over the class's largest")
     ap.add_argument("--cache", default="", help="an .npz of the detections (written when missing)")
     args = ap.parse_args(argv)
     from eval.vision_metrics import iou
@@ -104,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
             m = fr.mask_of(inst)
             if cls in movables and m.sum() >= 20 and fr.depth is not None:
                 largest[cls] = max(largest[cls], mask_extent(m, fr.depth, fr.K, fr.T_world_cam))
-    rules = ["best", "explained", "explained+size"]
+    rules = ["best", "size", "explained", "explained+size"]
     out: dict[str, Counter] = {r: Counter() for r in rules}
     for fr, dets in zip(frames, per_frame, strict=True):
         for cls in movables:
@@ -116,13 +119,14 @@ def main(argv: list[str] | None = None) -> int:
                 "best": weak,
                 "explained": [d for d in weak if not explained_by_other(d, dets, args.threshold)],
             }
-            pools["explained+size"] = [
-                d
-                for d in pools["explained"]
-                if fr.depth is None
-                or cls not in largest
-                or mask_extent(d.mask, fr.depth, fr.K, fr.T_world_cam) <= 1.5 * largest[cls]
-            ]
+
+            def plausible(d: Detection, cls: str = cls, fr: Any = fr) -> bool:
+                if fr.depth is None or cls not in largest:
+                    return True
+                return mask_extent(d.mask, fr.depth, fr.K, fr.T_world_cam) <= args.size_slack * largest[cls]
+
+            pools["size"] = [d for d in weak if plausible(d)]
+            pools["explained+size"] = [d for d in pools["explained"] if plausible(d)]
             for r in rules:
                 pick = max(pools[r], key=lambda d: d.score, default=None)
                 if pick is None:

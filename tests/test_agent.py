@@ -265,6 +265,41 @@ def test_a_goto_that_only_reaches_wrong_objects_asks_to_search_instead_of_saying
     ]
 
 
+def test_a_search_whose_find_is_something_else_searches_on_without_asking_again(world):
+    """The search the user allowed sees a "cup" at the counter: the plate (a weak mask of the class on
+    something else). On the closer look it is not the cup; the agent does not ask again to search (each
+    question cost a mission one of its three yes answers: find_hidden, fast + maskrcnn) but goes on to
+    the viewpoints it had not visited, and finds the cup on the table."""
+    import math
+
+    _scene(world, objects=[{"id": "plate", "on": "counter"}, {"id": "cup", "on": "table"}])
+    points = world.viewpoints()
+    keep = {f: points[f] for f in ("counter", "table")}
+    for start in points:  # a start where neither is in sight, nearer the counter's viewpoint than the table's
+        if start in keep:
+            continue
+        world.execute([("goto", start)])
+        x, y, _ = world.base_pose()
+        d = {f: math.hypot(p[0] - x, p[1] - y) for f, p in keep.items()}
+        if not {"cup", "plate"} & set(world.observe().visible) and d["counter"] < d["table"]:
+            break
+    else:
+        pytest.skip("no start for the premise in this layout")
+    agent = _agent(world, {"go to the cup": [("goto", "cup")]}, explore=False)
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.grounder.backend = _PlateSeenAsCup(agent.grounder.backend)
+    agent.world.viewpoints = lambda: dict(keep)  # the two that matter, counter first
+    agent.start()
+    turn = agent.handle("go to the cup")
+    assert turn.question is not None and "cup" in turn.question, turn.says
+    turn = agent.handle("yes")
+    steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert turn.question is None, (turn.says, steps)
+    assert ("goto", "cup", "mask", "at plate") in steps, steps  # the find at the counter was the plate
+    assert re.fullmatch(r"at cup(_\d+)?", turn.steps[-1].message), steps
+    assert any("not the cup" in s or "isn't the cup" in s for s in turn.says), turn.says  # it says so
+
+
 class _BowlSeenAsMug(_PlateSeenAsCup):
     """The oracle's masks, but the bowl is seen as a "mug"."""
 

@@ -68,6 +68,8 @@ phrases:
   ask_find: ["I don't see a {object}. Would you like me to look for it? Please answer yes or no.",
              "I can't see any {object} from here. Should I search for it? Yes or no?"]
   find_found: ["Found the {object}!", "There it is, the {object}.", "I found a {object}."]
+  search_on: ["On a closer look that isn't the {object}. I'll keep looking.", "Hmm, not the {object} after all. Searching on.",
+              "That's something else, not the {object}. Let me look further."]
   find_failed: ["I haven't seen any {object} yet. If you've seen one, could you help me get to it?",
                 "I looked everywhere I could and found no {object}. Can you tell me where it is?"]
   find_declined: ["Okay, I won't look for it. What should I do instead?", "Alright. Tell me where to go then."]

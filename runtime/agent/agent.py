@@ -523,7 +523,10 @@ class BeastAgent:
             if a.action == "goto" and res.success and point is not None:
                 # every mask of it so far lay on something else: it is not in sight (the robot stands at
                 # the wrong object, which must not count as what the user meant): ask to search, as when
-                # no mask is seen, with those spots avoided (pickup_deliver-017, fast + maskrcnn)
+                # no mask is seen, with those spots avoided (pickup_deliver-017, fast + maskrcnn); a
+                # search that found it searches on
+                if self._search_on(a, asked, turn):
+                    return True
                 self._ask_find(a, asked, turn)
             return False
         a.retries += 1
@@ -759,6 +762,8 @@ class BeastAgent:
                 [AgentAction("goto", VIEWPOINT, a.instruction, origin="history", meta={"pose": seen}), a]
             )
             return None, "deferred"
+        if self._search_on(a, symbol, turn):
+            return None, "deferred"  # found by a search that has viewpoints left: not it, search on
         # never seen, or not where it was: ask to search (the paper's find)
         self._ask_find(a, symbol, turn)
 
@@ -1147,11 +1152,14 @@ class BeastAgent:
         c = memory.centroid(node)
         return self.world.nearest_fixture(float(c[0]), float(c[1]))
 
-    def _find_by_viewpoints(self, a: AgentAction, symbol: str, turn: Turn) -> None:
-        """The paper's find: static viewpoints, nearest first, a look around at each."""
-        points = dict(self.world.viewpoints())
+    def _find_by_viewpoints(
+        self, a: AgentAction, symbol: str, turn: Turn, points: dict[str, Pose] | None = None, visited: int = 0
+    ) -> None:
+        """The paper's find: static viewpoints, nearest first, a look around at each. What it finds
+        runs ``a`` again; the viewpoints not yet visited go with it (``search_left``) so that, should
+        the find turn out to be something else, the search goes on (``_search_on``)."""
+        points = dict(self.world.viewpoints()) if points is None else dict(points)
         here = tuple(self.obs.robot_pose)
-        visited = 0
         while points and visited < int(self.cfg["find"]["max_viewpoints"]):
             name = min(points, key=lambda n: math.hypot(points[n][0] - here[0], points[n][1] - here[1]))
             pose = points.pop(name)
@@ -1180,10 +1188,22 @@ class BeastAgent:
                     self._log(turn, AgentAction("goto", VIEWPOINT), "viewpoint", res)
                 turn.says.append(self.dialog.say("find_found", object=symbol))
                 a.retries = 0
+                a.meta["search_left"] = (points, visited)
                 self.queue.push_front(a)
                 return
         turn.says.append(self.dialog.say("find_failed", object=symbol))
         self._stop(clear=True)
+
+    def _search_on(self, a: AgentAction, symbol: str, turn: Turn) -> bool:
+        """What a search the user allowed found was not it (a weak mask of the class on something else,
+        gone on a closer look): search the viewpoints it had not visited yet instead of asking again.
+        False when ``a`` does not come from a search with viewpoints left."""
+        left = a.meta.pop("search_left", None)
+        if not left or not left[0]:
+            return False
+        turn.says.append(self.dialog.say("search_on", object=symbol))
+        self._find_by_viewpoints(a, symbol, turn, *left)
+        return True
 
 
 @dataclass
