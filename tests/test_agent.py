@@ -265,7 +265,7 @@ def test_a_goto_that_only_reaches_wrong_objects_asks_to_search_instead_of_saying
     ]
 
 
-def test_a_search_whose_find_is_something_else_searches_on_without_asking_again(world):
+def test_a_search_whose_find_is_something_else_searches_on_without_asking_again(world, monkeypatch):
     """The search the user allowed sees a "cup" at the counter: the plate (a weak mask of the class on
     something else). On the closer look it is not the cup; the agent does not ask again to search (each
     question cost a mission one of its three yes answers: find_hidden, fast + maskrcnn) but goes on to
@@ -288,7 +288,7 @@ def test_a_search_whose_find_is_something_else_searches_on_without_asking_again(
     agent = _agent(world, {"go to the cup": [("goto", "cup")]}, explore=False)
     agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
     agent.grounder.backend = _PlateSeenAsCup(agent.grounder.backend)
-    agent.world.viewpoints = lambda: dict(keep)  # the two that matter, counter first
+    monkeypatch.setattr(world, "viewpoints", lambda: dict(keep))  # the two that matter, counter first
     agent.start()
     turn = agent.handle("go to the cup")
     assert turn.question is not None and "cup" in turn.question, turn.says
@@ -431,10 +431,13 @@ def test_a_learned_graphs_node_that_is_another_thing_is_dropped_and_the_object_s
     assert "bottle_7" in agent._bad_nodes
 
 
-def test_a_learned_graphs_next_node_of_the_object_is_followed_when_the_first_is_another_thing(world):
+@pytest.mark.parametrize("first", ["cup", None])
+def test_a_learned_graphs_next_node_of_the_object_is_followed_when_the_first_is_another_thing(world, first):
     """The learned graph has two bottles: the one it is surest of is the cup on the counter (a
-    misdetection), the other is the bottle on the sink. The plan's goto reaches the cup; the agent
-    drops that node and follows the graph's next bottle, without a search or a question."""
+    misdetection), or stands where nothing is now; the other is the bottle on the sink. The plan's goto
+    reaches the cup (or finds nothing to go to); the agent drops that node and follows the graph's
+    next bottle, without a search or a question (pickup_deliver-003 drove to the lamp a "spoon" had
+    been seen on, and stopped there)."""
 
     class TwoBottles(_WrongLearnedGraph):
         def __init__(self, world):
@@ -447,7 +450,7 @@ def test_a_learned_graphs_next_node_of_the_object_is_followed_when_the_first_is_
             self.graph.add_edge("bottle_8", "sink", "on")
 
         def world_object(self, node):
-            return {"bottle_7": "cup", "bottle_8": "bottle"}.get(node)
+            return {"bottle_7": first, "bottle_8": "bottle"}.get(node)
 
         def retrieval_plan(self, symbol, instances=False, colour=None, exclude=()):
             node = next((n for n in ("bottle_7", "bottle_8") if n not in exclude), None)
@@ -467,10 +470,46 @@ def test_a_learned_graphs_next_node_of_the_object_is_followed_when_the_first_is_
         turn = agent.handle("yes")
     said = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
     assert world.held == "bottle" and turn.question is None, said
-    assert said[0][:3] == ("goto", "bottle", "instance") and said[0][3].startswith("at cup"), said
+    if first == "cup":
+        assert said[0][:3] == ("goto", "bottle", "instance") and said[0][3].startswith("at cup"), said
+    else:
+        assert said[0] == ("goto", "bottle", "instance", "at bottle"), said  # not to the counter
     assert ("pickup", "bottle", "instance", "holding bottle") in said, said
     assert agent._bad_nodes == {"bottle_7"}
     assert not [s for s in turn.steps if s.grounded == "viewpoint"], said  # no search by viewpoints
+
+
+def test_a_learned_cover_that_is_the_sought_object_itself_is_not_searched_for(world):
+    """The learned graph has the bottle under a "cup" that is the bottle itself (one object seen as
+    two: chill_deliver-005's "cup" was the mug). The plan's goto to the cover reaches the bottle; the
+    agent does not ask to search for a cup, drops the cover's lift and goes on to the bottle."""
+
+    class BottleUnderItself(_WrongLearnedGraph):
+        def __init__(self, world):
+            super().__init__(world)
+            self.graph.add_object("cup_3", "cup", "movable")
+
+        def world_object(self, node):
+            return {"cup_3": "bottle", "bottle_7": "bottle"}.get(node)
+
+        def retrieval_plan(self, symbol, instances=False, colour=None, exclude=()):
+            lift = [("goto", "cup_3"), ("pickup", "cup_3"), ("goto", "counter"), ("place", "counter")]
+            return lift + [("goto", "bottle_7"), ("pickup", "bottle_7")]
+
+    _scene(world, objects=[{"id": "bottle", "on": "sink"}])
+    world.execute([("goto", "fridge")])
+    agent = _agent(world, {"pick up the bottle": [("pickup", "bottle")]})
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.explorer_factory = BottleUnderItself
+    agent.start()
+    turn = agent.handle("pick up the bottle")
+    if turn.question is not None:  # may I search: yes
+        turn = agent.handle("yes")
+    said = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert world.held == "bottle" and turn.question is None, (turn.says, said)
+    assert said[0] == ("goto", "cup", "instance", "at bottle"), said
+    assert [s[0] for s in said] == ["goto", "goto", "pickup"], said  # no set-down of a cover it never took
+    assert not any("cup" in s for s in turn.says if "look for" in s or "search" in s), turn.says
 
 
 def test_a_learned_graphs_plan_acts_on_the_object_where_the_graph_saw_it(world):

@@ -539,11 +539,16 @@ class BeastAgent:
         user's own actions are (a mask, the wrist camera, else a search). False when not recovering."""
         if not self.cfg.get("recover_wrong_target", False) or a.meta["node"] in self._bad_nodes:
             return False
-        asked = instance_symbol(a.target)
-        self._bad_nodes.add(a.meta["node"])
+        asked, node = instance_symbol(a.target), a.meta["node"]
+        self._bad_nodes.add(node)
         self._avoid_ids.setdefault(asked, set()).add(res.resolved)
         if a.action == "pickup" and res.success:
             self._put_back_wrong(got, asked, turn)
+        if a.meta.get("plan_for") not in (None, asked):
+            # a cover the plan lifts on the way (a "cup" that is the sought mug itself, or nothing over
+            # it): not something to search for; the plan goes on without its lift
+            self.queue.remove(lambda q: q.meta.get("node") == node or q.meta.get("lift_of") == node)
+            return True
         if not self._next_node(a, turn):
             self.queue.push_front(a)
         return True
@@ -561,12 +566,12 @@ class BeastAgent:
             plan = self.explorer.retrieval_plan(symbol, instances=True, colour=a.colour, exclude=self._bad_nodes)
         except Exception:  # noqa: BLE001  (no other node of it)
             return False
-        rest = self.queue.remove(lambda q: q.meta.get("node") == old)
+        rest = self.queue.remove(lambda q: q.meta.get("node") == old or q.meta.get("lift_of") == old)
         node = plan[-1][1]
         where = self.explorer.graph.support_of(node)
         where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
         turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
-        steps = [self._plan_step(act, tgt, a, symbol) for act, tgt in plan]
+        steps = self._plan_steps(plan, a, symbol)
         if a.action != "pickup" and not any(q.action == "pickup" for q in rest):
             steps = steps[:-1]  # the old plan went there and no further: so does this one
         for step in steps:
@@ -718,7 +723,7 @@ class BeastAgent:
         if a.action not in INTERACTIONS or sym in ("none", "previous") or sym in self.onto.kinds["direction"]:
             return sym, "symbol"
         symbol = instance_symbol(sym)
-        if a.origin == "plan" and "node" in a.meta and (planned := self._ground_plan_node(a)) is not None:
+        if a.origin == "plan" and "node" in a.meta and (planned := self._ground_plan_node(a, turn)) is not None:
             return planned
         t0 = time.perf_counter()
         det = self._ground_in(self.obs, a, symbol) if a.origin != "plan" or sym == symbol else None
@@ -1092,13 +1097,28 @@ class BeastAgent:
         where = self.explorer.graph.support_of(node)
         where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
         turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
-        steps = [self._plan_step(act, tgt, a, symbol) for act, tgt in plan]
+        steps = self._plan_steps(plan, a, symbol)
         if a.action == "goto":
             steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
         elif a.action != "pickup":
             steps = steps[:-2] + [self._plan_step("goto", node, a, symbol), a]
         self.queue.push_front(steps)
         return True
+
+    def _plan_steps(self, plan: list[tuple[str, str]], a: AgentAction, symbol: str) -> list[AgentAction]:
+        """A retrieval plan's steps as agent actions; the set-down after a cover's pickup (``goto``,
+        ``place`` on the idle receptacle) is tagged with the cover's node (``lift_of``), so a cover
+        found to be something else goes with its whole lift."""
+        steps, lifting = [], None
+        for act, tgt in plan:
+            step = self._plan_step(act, tgt, a, symbol)
+            if lifting is not None and "node" not in step.meta:
+                step.meta["lift_of"] = lifting
+                lifting = None if act == "place" else lifting
+            if act == "pickup" and "node" in step.meta and tgt != plan[-1][1]:
+                lifting = tgt
+            steps.append(step)
+        return steps
 
     def _plan_step(self, act: str, node: str, a: AgentAction, symbol: str) -> AgentAction:
         """One retrieval-plan step as an agent action: on the world's instance for an oracle graph's
@@ -1113,7 +1133,7 @@ class BeastAgent:
             )
         return AgentAction(act, sym, a.instruction, colour, "plan", meta={**meta, "node": node})
 
-    def _ground_plan_node(self, a: AgentAction) -> tuple[str, str] | None:
+    def _ground_plan_node(self, a: AgentAction, turn: Turn) -> tuple[str, str] | None:
         """A learned graph's plan step on one of its movables (its ``bottle_7``): the object where the
         robot saw the node (``Explorer.world_object``, the resolution the explorer's own actions
         use; resolved now, after the plan's earlier steps opened what hid it). With nothing there
@@ -1128,6 +1148,14 @@ class BeastAgent:
         obj = self.explorer.world_object(node) if self.explorer is not None else None
         if obj is not None:
             return obj, "instance"
+        if a.meta.get("plan_for") == instance_symbol(a.target) and self.explorer is not None:
+            # nothing stands where the graph saw the asked-for object, now that the plan opened what
+            # hid it: the graph's next node of it, if it has one (pickup_deliver-003: a "spoon" seen
+            # on the lamp)
+            self._bad_nodes.add(node)
+            if self._next_node(a, turn):
+                return None, "deferred"
+            self._bad_nodes.discard(node)
         if a.action == "goto" and self.explorer is not None:
             fixture = self._graph_fixture(node)
             if fixture is not None:
