@@ -15,7 +15,8 @@ lands on under each rule: a true instance of the class (mask IoU >= 0.5), someth
 - ``size``: the most confident weak mask not larger in the world than the class ever is: the mask's back-projected
   extent (the 90th percentile distance from its median point, both ways) over the class's largest in
   the train split's ground truth times ``--size-slack`` (1.5);
-- ``explained+size``: both.
+- ``explained+size``: both;
+- ``by a fixture``: ``explained`` with only confident fixture masks counting (``, 0.8``: covering 80%).
 
 Detections are cached (``--cache``) so the rules can be compared again without the model.
 """
@@ -49,14 +50,24 @@ def mask_extent(mask: np.ndarray, depth: np.ndarray, K: np.ndarray, T: np.ndarra
     return 2.0 * float(np.percentile(np.linalg.norm(p - np.median(p, axis=0), axis=1), 90))
 
 
-def explained_by_other(det: Detection, detections: list[Detection], score_threshold: float, cover: float = 0.5) -> bool:
-    """Whether a confident mask (``score_threshold`` or more) of another class covers ``cover`` or more of
-    ``det``'s pixels: a weak "bottle" on the trash can the detector is sure of is the trash can."""
+def explained_by_other(
+    det: Detection,
+    detections: list[Detection],
+    score_threshold: float,
+    cover: float = 0.5,
+    among: set[str] | None = None,
+) -> bool:
+    """Whether a confident mask (``score_threshold`` or more) of another class (of ``among`` when given)
+    covers ``cover`` or more of ``det``'s pixels: a weak "bottle" on the trash can the detector is sure
+    of is the trash can."""
     area = det.area
     if area == 0:
         return False
     return any(
-        d.label != det.label and d.score >= score_threshold and np.logical_and(d.mask, det.mask).sum() >= cover * area
+        d.label != det.label
+        and (among is None or d.label in among)
+        and d.score >= score_threshold
+        and np.logical_and(d.mask, det.mask).sum() >= cover * area
         for d in detections
     )
 
@@ -79,6 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     from train.vision.render_dataset import load_split
 
     movables = [c for c in vision_classes() if c in default_ontology().kinds["movable"]]
+    fixtures = {c for c in vision_classes() if c in default_ontology().kinds["fixture"]}
     frames, _ = load_split(args.data, args.split, args.limit)
     cache = Path(args.cache) if args.cache else None
     if cache is not None and cache.is_file():
@@ -107,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
             m = fr.mask_of(inst)
             if cls in movables and m.sum() >= 20 and fr.depth is not None:
                 largest[cls] = max(largest[cls], mask_extent(m, fr.depth, fr.K, fr.T_world_cam))
-    rules = ["best", "size", "explained", "explained+size"]
+    rules = ["best", "size", "explained", "explained+size", "by a fixture", "by a fixture, 0.8"]
     out: dict[str, Counter] = {r: Counter() for r in rules}
     for fr, dets in zip(frames, per_frame, strict=True):
         for cls in movables:
@@ -127,6 +139,10 @@ def main(argv: list[str] | None = None) -> int:
 
             pools["size"] = [d for d in weak if plausible(d)]
             pools["explained+size"] = [d for d in pools["explained"] if plausible(d)]
+            pools["by a fixture"] = [d for d in weak if not explained_by_other(d, dets, args.threshold, among=fixtures)]
+            pools["by a fixture, 0.8"] = [
+                d for d in weak if not explained_by_other(d, dets, args.threshold, 0.8, among=fixtures)
+            ]
             for r in rules:
                 pick = max(pools[r], key=lambda d: d.score, default=None)
                 if pick is None:

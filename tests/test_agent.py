@@ -392,6 +392,9 @@ def test_a_learned_graphs_plan_is_followed_where_the_graph_has_the_object_not_wh
     assert "at bottle" not in [s.message for s in turn.steps], steps
     assert steps[-1][0] == "goto" and steps[-1][3] == "at cabinet", steps
     assert any("cabinet" in s for s in turn.says), turn.says
+    # it says it does not see the bottle there, and "it" still means the bottle (not the cabinet)
+    assert any("cabinet" in s and "bottle" in s and ("don't see" in s or "can't make" in s) for s in turn.says)
+    assert agent._resolve_none(AgentAction("pickup", "none"), turn) == "bottle"
     turn = agent.handle("pick up the bottle")
     for _ in range(3):  # a question to search: yes
         if turn.question is None:

@@ -73,6 +73,8 @@ phrases:
   find_failed: ["I haven't seen any {object} yet. If you've seen one, could you help me get to it?",
                 "I looked everywhere I could and found no {object}. Can you tell me where it is?"]
   find_declined: ["Okay, I won't look for it. What should I do instead?", "Alright. Tell me where to go then."]
+  plan_not_there: ["I'm at the {where}, where I saw the {object}, but I can't make it out from here.",
+                   "This is the {where}, where the {object} should be, but I don't see it right now."]
   find_plan: ["I think the {object} is hidden. I'll get it out.", "From what I explored, the {object} should be {where}. Getting it."]
   yes_no_nothing_asked: ["I didn't ask anything just now. What should I do?", "Sorry, I wasn't asking a question. What would you like me to do?"]
   rephrase: ["Sorry, I didn't understand that. Could you say it another way?", "Hmm, I'm not sure what you mean. Can you rephrase?"]

@@ -422,7 +422,9 @@ class BeastAgent:
             if self.belief.held:
                 objects.append(self.belief.held)
             if done:
-                self._sought = None
+                # a goto that ended at the fixture where the object was seen, not at the object: "it"
+                # is still the object (clean_deliver-001: "grab it" -> "Which object do you mean?")
+                self._sought = next((x.meta["in_lieu_of"] for x in batch if "in_lieu_of" in x.meta), None)
                 self.timestep += 1
                 pose = tuple(self.obs.robot_pose) if self.obs is not None else (0.0, 0.0, 0.0)
                 self.history.add(
@@ -1159,6 +1161,11 @@ class BeastAgent:
         if a.action == "goto" and self.explorer is not None:
             fixture = self._graph_fixture(node)
             if fixture is not None:
+                if a.meta.get("plan_for") == instance_symbol(a.target):
+                    # at the fixture in place of the object: say so, and "it" still means the object
+                    a.meta["in_lieu_of"] = instance_symbol(a.target)
+                    where = fixture.replace("_", " ")
+                    turn.says.append(self.dialog.say("plan_not_there", object=a.meta["in_lieu_of"], where=where))
                 return fixture, "symbol"
         return None
 
