@@ -87,11 +87,22 @@ def main(argv: list[str] | None = None) -> int:
     from eval.vision_metrics import iou
     from runtime.grounding import MaskRCNNBackend, vision_classes
     from sim.ontology import default_ontology
-    from train.vision.render_dataset import load_split
+    from train.vision.render_dataset import VisionDatasetError, load_split
 
+    if not (Path(args.checkpoint) / "config.json").is_file():
+        print(
+            f"bench_fallback_choice: error: no config.json in {args.checkpoint}; give packaged weights",
+            file=sys.stderr,
+        )
+        return 2
     movables = [c for c in vision_classes() if c in default_ontology().kinds["movable"]]
     fixtures = {c for c in vision_classes() if c in default_ontology().kinds["fixture"]}
-    frames, _ = load_split(args.data, args.split, args.limit)
+    try:
+        frames, _ = load_split(args.data, args.split, args.limit)
+        train, _ = load_split(args.data, "train", 400)  # the largest each class is in its ground truth
+    except (VisionDatasetError, FileNotFoundError) as e:
+        print(f"bench_fallback_choice: error: {e}", file=sys.stderr)
+        return 2
     cache = Path(args.cache) if args.cache else None
     if cache is not None and cache.is_file():
         z = np.load(cache, allow_pickle=True)
@@ -112,7 +123,6 @@ def main(argv: list[str] | None = None) -> int:
             shapes = np.asarray([fr.rgb.shape[:2] for fr in frames])
             np.savez(cache, dets=dets, shapes=shapes)
     # the largest each class is in the train split's ground truth
-    train, _ = load_split(args.data, "train", 400)
     largest: dict[str, float] = defaultdict(float)
     for fr in train:
         for inst, cls in fr.classes.items():

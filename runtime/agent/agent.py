@@ -570,9 +570,7 @@ class BeastAgent:
             return False
         rest = self.queue.remove(lambda q: q.meta.get("node") == old or q.meta.get("lift_of") == old)
         node = plan[-1][1]
-        where = self.explorer.graph.support_of(node)
-        where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
-        turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
+        self._say_plan(node, symbol, turn)
         steps = self._plan_steps(plan, a, symbol)
         if a.action != "pickup" and not any(q.action == "pickup" for q in rest):
             steps = steps[:-1]  # the old plan went there and no further: so does this one
@@ -1096,9 +1094,7 @@ class BeastAgent:
         except Exception:  # noqa: BLE001  (a part or fixture: no plan to follow)
             return False
         node = plan[-1][1]
-        where = self.explorer.graph.support_of(node)
-        where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
-        turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
+        self._say_plan(node, symbol, turn)
         steps = self._plan_steps(plan, a, symbol)
         if a.action == "goto":
             steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
@@ -1106,6 +1102,12 @@ class BeastAgent:
             steps = steps[:-2] + [self._plan_step("goto", node, a, symbol), a]
         self.queue.push_front(steps)
         return True
+
+    def _say_plan(self, node: str, symbol: str, turn: Turn) -> None:
+        """Tell the user where the graph has ``symbol`` (its ``node``) before following the plan."""
+        where = self.explorer.graph.support_of(node)
+        where_text = f"{where[0]} the {where[1]}".replace("_", " ") if where else "somewhere out of sight"
+        turn.says.append(self.dialog.say("find_plan", object=symbol, where=where_text))
 
     def _plan_steps(self, plan: list[tuple[str, str]], a: AgentAction, symbol: str) -> list[AgentAction]:
         """A retrieval plan's steps as agent actions; the set-down after a cover's pickup (``goto``,
