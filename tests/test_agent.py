@@ -11,6 +11,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import ROOT, run_cli
 
@@ -232,6 +233,56 @@ def test_a_wrong_pickup_is_put_back_and_the_right_object_taken(world):
     fresh.start()
     fresh.handle("pick up the cup")
     assert world.held == "plate"
+
+
+class _TrashCanSeenAsMugs:
+    """The oracle's masks, but the trash can is seen as two "mug" masks, its left and its right half
+    (a learned model's weak masks of the sought class on a fixture: pour_container-010)."""
+
+    name = "mislabelled"
+
+    def __init__(self, inner):
+        self.inner = inner
+
+    def detect(self, observation):
+        import numpy as np
+
+        from train.vision.detection import Detection
+
+        out = []
+        for d in self.inner.detect(observation):
+            if d.label != "trash_can":
+                out.append(d)
+                continue
+            cols = np.nonzero(d.mask.any(axis=0))[0]
+            cut = int(np.median(cols))
+            left, right = d.mask.copy(), d.mask.copy()
+            left[:, cut:], right[:, :cut] = False, False
+            out += [Detection("mug", 0.3, left), Detection("mug", 0.2, right)]
+        return out
+
+
+@pytest.mark.parametrize("whole", [True, False])
+def test_a_mug_mask_that_was_the_trash_can_keeps_the_whole_trash_can_avoided(world, whole):
+    """A "mug" mask on the trash can is the trash can (the world says pickup is not afforded by it);
+    the next "mug" mask, elsewhere on the same trash can, is not tried: the whole fixture's floor-plan
+    footprint is avoided for the mug (``wrong_target_fixtures``), and the agent asks to search. With
+    only the spot avoided, it tries the trash can again."""
+    _scene(world, objects=[{"id": "mug", "on": "table"}])
+    world.execute([("goto", "trash_can")])
+    agent = _agent(world, {"pick up the mug": [("pickup", "mug")]}, explore=False)
+    fixtures = ["trash_can"] if whole else []
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False, "wrong_target_fixtures": fixtures}
+    agent.grounder.backend = _TrashCanSeenAsMugs(agent.grounder.backend)
+    agent.start()
+    mugs = [d for d in agent._detections(agent.obs) if d.label == "mug"]
+    points = [agent._mask_point(agent.obs, d.mask) for d in mugs]
+    assert len(mugs) == 2 and float(np.linalg.norm(points[0] - points[1])) > CFG["wrong_target_radius_m"]  # the premise
+    turn = agent.handle("pick up the mug")
+    steps = [(s.action, s.target, s.status, s.message) for s in turn.steps]
+    assert all(s.resolved == "trash_can" and s.status == "InvalidCommand" for s in turn.steps), steps
+    assert len(turn.steps) == (1 if whole else 2), steps
+    assert world.held is None and turn.question is not None and "mug" in turn.question, turn.says
 
 
 @pytest.mark.parametrize("retries", [0, 1])

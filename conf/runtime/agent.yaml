@@ -17,6 +17,10 @@ map_fixtures: true           # at a fixture with no mask of it in view: act on t
 recover_wrong_target: true  # the world acted on another object than asked (a wrong learned mask): put a wrong
                              # pickup back, avoid that spot for the object, and try again (max_recoveries)
 wrong_target_radius_m: 0.08  # ... masks of the object centred within this (plus that object's radius) are skipped
+wrong_target_fixtures: [trash_can, lamp, fuse_box]  # ... a mask of a movable that the world named one of these
+                             # fixtures (nothing is fetched from them) avoids that fixture's whole floor-plan
+                             # footprint for the object, not a spot on it: a weak mug mask anywhere on the
+                             # trash can is the trash can again (pour_container-010: 5 pickups of it)
 set_down_tries: 3            # setting down what is in the hand: a full surface passes it on to the next nearest
 set_down_avoid: [trash_can, sink, color_changer, time_machine, microwave]  # ... never on these (devices fill up)
 set_down_surfaces: [counter, table]  # ... away from where it stands: the nearest of these first (a physical

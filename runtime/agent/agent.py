@@ -186,6 +186,7 @@ class BeastAgent:
         self._grounded: tuple[Any, np.ndarray] | None = None  # (observation, mask) of the last mask chosen
         self._avoid: dict[str, list[tuple[np.ndarray, float]]] = {}  # symbol -> (point, radius): another object
         self._avoid_ids: dict[str, set[str]] = {}  # symbol -> instances the world named when asked for it
+        self._avoid_fixtures: dict[str, set[str]] = {}  # symbol -> fixtures whose whole footprint a mask of it avoids
         self._bad_nodes: set[str] = set()  # learned graph nodes whose object turned out to be another class
         # the object last asked for that no action has reached since (not seen, search declined or
         # failed): "pick it up" right after "go to the milk" means the milk, not the last thing touched
@@ -517,6 +518,8 @@ class BeastAgent:
         if point is not None:  # a mask's centre may lie anywhere on the object: its size counts
             r = float(self.cfg.get("wrong_target_radius_m", 0.08)) + self.world.object_radius(res.resolved)
             self._avoid.setdefault(asked, []).append((np.asarray(point, float), r))
+            if res.resolved in self.cfg.get("wrong_target_fixtures", ()):
+                self._avoid_fixtures.setdefault(asked, set()).add(res.resolved)
         if point is None or a.retries >= int(self.cfg["max_recoveries"]):
             if put_back:  # the wrong object is back: this pickup did not happen
                 turn.says.append(self.dialog.say("find_failed", object=asked))
@@ -713,9 +716,21 @@ class BeastAgent:
         return np.median(pts, axis=0) if len(pts) else None
 
     def _avoided(self, obs: Any, mask: np.ndarray, symbol: str) -> bool:
-        """Whether a mask lies where a mask of ``symbol`` turned out to be another object."""
+        """Whether a mask lies where a mask of ``symbol`` turned out to be another object: near that
+        spot, or anywhere over the floor-plan footprint (plus ``wrong_target_radius_m``, as for a
+        movable's size) of a ``wrong_target_fixtures`` fixture."""
         p = self._mask_point(obs, mask)
-        return p is not None and any(float(np.linalg.norm(p - q)) <= r for q, r in self._avoid[symbol])
+        if p is None:
+            return False
+        if any(float(np.linalg.norm(p - q)) <= r for q, r in self._avoid[symbol]):
+            return True
+        plan = self.world.fixture_map() if self._avoid_fixtures.get(symbol) else {}
+        margin = float(self.cfg.get("wrong_target_radius_m", 0.08))
+        return any(
+            math.hypot(p[0] - plan[f][0], p[1] - plan[f][1]) <= plan[f][2] + margin
+            for f in self._avoid_fixtures.get(symbol, ())
+            if f in plan
+        )
 
     def _ground(self, a: AgentAction, turn: Turn) -> tuple[Any, str]:
         """(target for World.execute, how it was grounded); ``deferred`` when other actions must come first."""
