@@ -595,6 +595,66 @@ def test_a_learned_graphs_plan_acts_on_the_object_where_the_graph_saw_it(world):
     ], steps
 
 
+class _PlateSeenAsMilk(_PlateSeenAsCup):
+    """The oracle's masks, but the plate is seen as "milk" (a learned model's confusion)."""
+
+    def detect(self, observation):
+        from train.vision.detection import Detection
+
+        return [
+            Detection("milk" if d.label == "plate" else d.label, d.score, d.mask)
+            for d in self.inner.detect(observation)
+        ]
+
+
+@pytest.mark.parametrize("by_node", [True, False])
+def test_the_object_a_learned_plan_drove_to_is_the_one_the_next_instruction_acts_on(world, by_node):
+    """The learned graph's plan drove the robot to the milk ("go to the milk"); the user then says
+    "pick up the milk". The camera's biggest "milk" mask there is the plate beside it (a weak mask of
+    the class on another thing: chill_deliver-008, pour_container-021 in fast + maskrcnn); the
+    agent acts on the object it just reached at the graph's node, not on that mask. Without it (the
+    node forgotten) it picks up the plate first."""
+    from runtime.agent.agent import AgentAction
+
+    class MilkOnTheCounter(_WrongLearnedGraph):
+        there = "milk"  # what stands where it saw its milk: the milk
+
+        def __init__(self, world):
+            super().__init__(world)
+            self.graph.add_object("counter", "counter", "fixture")
+            self.graph.add_object("milk_7", "milk", "movable")
+            self.graph.add_edge("milk_7", "counter", "on")
+
+        def retrieval_plan(self, symbol, instances=False, colour=None, exclude=()):
+            return [("goto", "milk_7"), ("pickup", "milk_7")]
+
+    _scene(world, objects=[{"id": "milk", "on": "counter"}, {"id": "plate", "on": "counter"}])
+    world.execute([("goto", "fridge")])
+    table = {"go to the milk": [("goto", "milk")], "pick up the milk": [("pickup", "milk")]}
+    agent = _agent(world, table)
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.explorer_factory = MilkOnTheCounter
+    agent.grounder.backend = _PlateSeenAsMilk(agent.grounder.backend)
+    agent.start()
+    assert "milk" not in agent.obs.visible  # the premise: not in view, so the agent asks, then plans
+    turn = agent.handle("go to the milk")
+    assert turn.question is not None, turn.says
+    turn = agent.handle("yes")
+    steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert steps[-1][0] == "goto" and steps[-1][2:] == ("instance", "at milk"), steps
+    det = agent._ground_in(agent.obs, AgentAction("pickup", "milk"), "milk")
+    assert resolve_by_iou(det.mask, agent.obs.instance, agent.obs.instance_ids) == "plate"  # the premise: the mask
+    if not by_node:
+        agent._reached = None
+    turn = agent.handle("pick up the milk")
+    steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert world.held == "milk", steps
+    if by_node:
+        assert steps == [("pickup", "milk", "instance", "holding milk")], steps
+    else:
+        assert steps[0] == ("pickup", "milk", "mask", "holding plate"), steps
+
+
 def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):
     """Standing at the fuse box (a viewpoint near it), a wrong object taken from the counter beside
     it cannot go back on the fuse box: the nearest open surface of the floor plan takes it."""

@@ -188,6 +188,9 @@ class BeastAgent:
         self._avoid_ids: dict[str, set[str]] = {}  # symbol -> instances the world named when asked for it
         self._avoid_fixtures: dict[str, set[str]] = {}  # symbol -> fixtures whose whole footprint a mask of it avoids
         self._bad_nodes: set[str] = set()  # learned graph nodes whose object turned out to be another class
+        # a learned graph's node the robot just drove to and found the object at: (symbol, node, colour,
+        # pose); the user's next action on that object, from there, acts on it (not on a fresh mask)
+        self._reached: tuple[str, str, str | None, Pose] | None = None
         # the object last asked for that no action has reached since (not seen, search declined or
         # failed): "pick it up" right after "go to the milk" means the milk, not the last thing touched
         self._sought: str | None = None
@@ -479,6 +482,9 @@ class BeastAgent:
                 self._colour_of[sym] = a.colour
                 if res.resolved:  # the metadata names the instance acted on: remember which one is the red cup
                     self._instance_of[(sym, a.colour)] = res.resolved
+            if a.action == "goto":
+                reached = "node" in a.meta and sym == instance_symbol(a.target) and self.obs is not None
+                self._reached = (sym, a.meta["node"], a.colour, tuple(self.obs.robot_pose)) if reached else None
             if a.action in ("open", "close"):
                 self.belief.open[sym] = a.action == "open"
                 if a.action == "open":
@@ -740,6 +746,8 @@ class BeastAgent:
         symbol = instance_symbol(sym)
         if a.origin == "plan" and "node" in a.meta and (planned := self._ground_plan_node(a, turn)) is not None:
             return planned
+        if (reached := self._reached_object(a, symbol)) is not None:
+            return reached, "instance"
         t0 = time.perf_counter()
         det = self._ground_in(self.obs, a, symbol) if a.origin != "plan" or sym == symbol else None
         turn.timing["ground_ms"] += (time.perf_counter() - t0) * 1000
@@ -786,6 +794,27 @@ class BeastAgent:
             return None, "deferred"  # found by a search that has viewpoints left: not it, search on
         # never seen, or not where it was: ask to search (the paper's find)
         self._ask_find(a, symbol, turn)
+
+    def _reached_object(self, a: AgentAction, symbol: str) -> str | None:
+        """The object at the learned graph's node of ``symbol`` that the robot drove to and found it
+        at, while it still stands there: the user's next action on it ("pick up the apple" after
+        "go to the apple", the pour into the bowl a plan drove to) acts on that one, as the plan's own
+        steps do (``Explorer.world_object``), not on a fresh mask of the class, which may lie on the
+        thing beside it (chill_deliver-008: the wrist's "apple" was the bread; pour_container-021:
+        poured into the cup beside the bowl). The node is tagged on the action, so an object found to
+        be something else (the world says what it acted on) drops the node (``_wrong_node``)."""
+        if self._reached is None or a.origin == "plan" or self.explorer is None or self.obs is None:
+            return None
+        sym, node, colour, pose = self._reached
+        if sym != symbol or (a.colour is not None and a.colour != colour) or node in self._bad_nodes:
+            return None
+        if _far(pose, tuple(self.obs.robot_pose)):
+            return None
+        obj = self.explorer.world_object(node)
+        if obj is None:
+            return None  # nothing stands there now (taken away): grounded the usual way
+        a.meta["node"] = node
+        return obj
 
     def _ask_find(self, a: AgentAction, symbol: str, turn: Turn) -> NoReturn:
         """Ask permission to search for ``symbol`` (the paper's find); a yes runs ``a`` once it is found."""
