@@ -655,6 +655,44 @@ def test_the_object_a_learned_plan_drove_to_is_the_one_the_next_instruction_acts
         assert steps[0] == ("pickup", "milk", "mask", "holding plate"), steps
 
 
+def test_a_learned_plans_cover_with_nothing_where_it_was_seen_is_not_searched_for(world):
+    """The learned graph has the milk under a cup (its own node ``cup_3``), and nothing stands where
+    it saw that cup (a weak mask). The plan goes on without the lift and takes the milk; the agent
+    never asks to search for a cup the user did not speak of (insert_in_device-019, color_deliver-010
+    in fast + maskrcnn spent their searches on it)."""
+
+    class MilkUnderACup(_WrongLearnedGraph):
+        def __init__(self, world):
+            super().__init__(world)
+            self.graph.add_object("counter", "counter", "fixture")
+            self.graph.add_object("milk_7", "milk", "movable")
+            self.graph.add_object("cup_3", "cup", "movable")
+            self.graph.add_edge("milk_7", "counter", "on")
+            self.graph.add_edge("cup_3", "milk_7", "on")
+
+        def world_object(self, node):
+            return "milk" if node == "milk_7" else None
+
+        def retrieval_plan(self, symbol, instances=False, colour=None, exclude=()):
+            lift = [("goto", "cup_3"), ("pickup", "cup_3"), ("goto", "table"), ("place", "table")]
+            return lift + [("goto", "milk_7"), ("pickup", "milk_7")]
+
+    _scene(world, objects=[{"id": "milk", "on": "counter"}])
+    world.execute([("goto", "fridge")])
+    agent = _agent(world, {"pick up the milk": [("pickup", "milk")]})
+    agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
+    agent.explorer_factory = MilkUnderACup
+    agent.start()
+    assert "milk" not in agent.obs.visible  # the premise: not in view, so the agent asks, then plans
+    turn = agent.handle("pick up the milk")
+    assert turn.question is not None and "milk" in turn.question, turn.says
+    turn = agent.handle("yes")
+    steps = [(s.action, s.target, s.grounded, s.message) for s in turn.steps]
+    assert world.held == "milk", (steps, turn.says)
+    assert not any("cup" in s for s in turn.says[1:]), turn.says  # after the plan's "where": no cup
+    assert [s for s in steps if s[1] in ("cup", "table")] == [], steps  # the lift dropped whole
+
+
 def test_a_wrong_pickup_goes_back_on_a_surface_not_on_the_fuse_box(world):
     """Standing at the fuse box (a viewpoint near it), a wrong object taken from the counter beside
     it cannot go back on the fuse box: the nearest open surface of the floor plan takes it."""

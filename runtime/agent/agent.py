@@ -1196,6 +1196,13 @@ class BeastAgent:
         obj = self.explorer.world_object(node) if self.explorer is not None else None
         if obj is not None:
             return obj, "instance"
+        if a.meta.get("plan_for") not in (None, instance_symbol(a.target)):
+            # a cover the plan lifts on the way, with nothing where the graph saw it: the plan goes on
+            # without its lift, and the cover is never searched for (insert_in_device-019 asked to
+            # search for a "cup" the user never spoke of, and spent the search on it)
+            self._bad_nodes.add(node)
+            self.queue.remove(lambda q: q.meta.get("node") == node or q.meta.get("lift_of") == node)
+            return None, "deferred"
         if a.meta.get("plan_for") == instance_symbol(a.target) and self.explorer is not None:
             # nothing stands where the graph saw the asked-for object, now that the plan opened what
             # hid it: the graph's next node of it, if it has one (pickup_deliver-003: a "spoon" seen
