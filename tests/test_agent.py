@@ -655,11 +655,14 @@ def test_the_object_a_learned_plan_drove_to_is_the_one_the_next_instruction_acts
         assert steps[0] == ("pickup", "milk", "mask", "holding plate"), steps
 
 
-def test_a_learned_plans_cover_with_nothing_where_it_was_seen_is_not_searched_for(world):
+@pytest.mark.parametrize("bad", [False, True])
+def test_a_learned_plans_cover_with_nothing_where_it_was_seen_is_not_searched_for(world, bad):
     """The learned graph has the milk under a cup (its own node ``cup_3``), and nothing stands where
     it saw that cup (a weak mask). The plan goes on without the lift and takes the milk; the agent
     never asks to search for a cup the user did not speak of (insert_in_device-019, color_deliver-010
-    in fast + maskrcnn spent their searches on it)."""
+    in fast + maskrcnn spent their searches on it). Also when the cover's node was already found to be
+    something else (``bad``: an earlier plan's lift reached the bowl), as the graph's next plan for the
+    object lifts the same node again (insert_in_device-019 at 8af1851)."""
 
     class MilkUnderACup(_WrongLearnedGraph):
         def __init__(self, world):
@@ -683,6 +686,8 @@ def test_a_learned_plans_cover_with_nothing_where_it_was_seen_is_not_searched_fo
     agent.cfg = {**agent.cfg, "initial_look_around": False, "wrist_grounding": False}
     agent.explorer_factory = MilkUnderACup
     agent.start()
+    if bad:
+        agent._bad_nodes.add("cup_3")
     assert "milk" not in agent.obs.visible  # the premise: not in view, so the agent asks, then plans
     turn = agent.handle("pick up the milk")
     assert turn.question is not None and "milk" in turn.question, turn.says

@@ -1191,15 +1191,17 @@ class BeastAgent:
         the name to its own instance wherever that stood (176 of the 351 learned `fast` successes at
         c36c8b7 followed a plan whose first "where" was wrong)."""
         node = a.meta["node"]
-        if node in self._bad_nodes:
+        cover = a.meta.get("plan_for") not in (None, instance_symbol(a.target))
+        if node in self._bad_nodes and not cover:
             return None
-        obj = self.explorer.world_object(node) if self.explorer is not None else None
+        obj = self.explorer.world_object(node) if self.explorer is not None and node not in self._bad_nodes else None
         if obj is not None:
             return obj, "instance"
-        if a.meta.get("plan_for") not in (None, instance_symbol(a.target)):
-            # a cover the plan lifts on the way, with nothing where the graph saw it: the plan goes on
-            # without its lift, and the cover is never searched for (insert_in_device-019 asked to
-            # search for a "cup" the user never spoke of, and spent the search on it)
+        if cover:
+            # a cover the plan lifts on the way, with nothing where the graph saw it (or found to be
+            # something else already, in an earlier plan): the plan goes on without its lift, and the
+            # cover is never searched for (insert_in_device-019 asked to search for a "cup" the user
+            # never spoke of, and spent the search on it)
             self._bad_nodes.add(node)
             self.queue.remove(lambda q: q.meta.get("node") == node or q.meta.get("lift_of") == node)
             return None, "deferred"
