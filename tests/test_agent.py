@@ -144,14 +144,19 @@ def test_what_the_head_camera_misses_the_wrist_camera_finds(world):
     assert "can" not in fresh.obs.visible and fresh.handle("pick up the can").question is not None
 
 
-class _MislabelledFuseBox:
-    """The oracle's masks, but the fuse box is seen as a "microwave" (a learned model's mistake) and
-    never as itself, and carries no instance hint."""
+class _Mislabelled:
+    """A vision backend wrapping the oracle's (``inner``) that relabels some of its masks (a learned
+    model's mistakes): subclasses say how in ``detect``."""
 
     name = "mislabelled"
 
     def __init__(self, inner):
         self.inner = inner
+
+
+class _MislabelledFuseBox(_Mislabelled):
+    """The oracle's masks, but the fuse box is seen as a "microwave" (a learned model's mistake) and
+    never as itself, and carries no instance hint."""
 
     def detect(self, observation):
         from train.vision.detection import Detection
@@ -192,19 +197,17 @@ def test_fixture_masks_are_checked_against_the_floor_plan(world):
     assert ("open", "fuse_box") in set(world.predicates())
 
 
-class _PlateSeenAsCup:
+class _PlateSeenAsCup(_Mislabelled):
     """The oracle's masks, but the plate is seen as a "cup" (a learned model's confusion)."""
 
-    name = "mislabelled"
-
-    def __init__(self, inner):
-        self.inner = inner
+    seen_as = "cup"
 
     def detect(self, observation):
         from train.vision.detection import Detection
 
         return [
-            Detection("cup" if d.label == "plate" else d.label, d.score, d.mask) for d in self.inner.detect(observation)
+            Detection(self.seen_as if d.label == "plate" else d.label, d.score, d.mask)
+            for d in self.inner.detect(observation)
         ]
 
 
@@ -235,18 +238,11 @@ def test_a_wrong_pickup_is_put_back_and_the_right_object_taken(world):
     assert world.held == "plate"
 
 
-class _TrashCanSeenAsMugs:
+class _TrashCanSeenAsMugs(_Mislabelled):
     """The oracle's masks, but the trash can is seen as two "mug" masks, its left and its right half
     (a learned model's weak masks of the sought class on a fixture: pour_container-010)."""
 
-    name = "mislabelled"
-
-    def __init__(self, inner):
-        self.inner = inner
-
     def detect(self, observation):
-        import numpy as np
-
         from train.vision.detection import Detection
 
         out = []
@@ -598,13 +594,7 @@ def test_a_learned_graphs_plan_acts_on_the_object_where_the_graph_saw_it(world):
 class _PlateSeenAsMilk(_PlateSeenAsCup):
     """The oracle's masks, but the plate is seen as "milk" (a learned model's confusion)."""
 
-    def detect(self, observation):
-        from train.vision.detection import Detection
-
-        return [
-            Detection("milk" if d.label == "plate" else d.label, d.score, d.mask)
-            for d in self.inner.detect(observation)
-        ]
+    seen_as = "milk"
 
 
 @pytest.mark.parametrize("by_node", [True, False])

@@ -558,7 +558,7 @@ class BeastAgent:
         if a.meta.get("plan_for") not in (None, asked):
             # a cover the plan lifts on the way (a "cup" that is the sought mug itself, or nothing over
             # it): not something to search for; the plan goes on without its lift
-            self.queue.remove(lambda q: q.meta.get("node") == node or q.meta.get("lift_of") == node)
+            self._drop_node_steps(node)
             return True
         if not self._next_node(a, turn):
             self.queue.push_front(a)
@@ -577,7 +577,7 @@ class BeastAgent:
             plan = self.explorer.retrieval_plan(symbol, instances=True, colour=a.colour, exclude=self._bad_nodes)
         except Exception:  # noqa: BLE001  (no other node of it)
             return False
-        rest = self.queue.remove(lambda q: q.meta.get("node") == old or q.meta.get("lift_of") == old)
+        rest = self._drop_node_steps(old)
         node = plan[-1][1]
         self._say_plan(node, symbol, turn)
         steps = self._plan_steps(plan, a, symbol)
@@ -587,6 +587,11 @@ class BeastAgent:
             step.meta["nodes_tried"] = tried + 1
         self.queue.push_front(steps)
         return True
+
+    def _drop_node_steps(self, node: str) -> list[AgentAction]:
+        """Take out of the queue the plan's steps on a learned graph's ``node`` and the set-down of its
+        lift (``lift_of``); the steps taken."""
+        return self.queue.remove(lambda q: q.meta.get("node") == node or q.meta.get("lift_of") == node)
 
     def _put_back_wrong(self, got: str, asked: str, turn: Turn) -> None:
         """Holding ``got`` where ``asked`` was meant: say so and set it down (``_set_down``); stop the
@@ -730,12 +735,12 @@ class BeastAgent:
             return False
         if any(float(np.linalg.norm(p - q)) <= r for q, r in self._avoid[symbol]):
             return True
-        plan = self.world.fixture_map() if self._avoid_fixtures.get(symbol) else {}
-        margin = float(self.cfg.get("wrong_target_radius_m", 0.08))
+        fixtures = self._avoid_fixtures.get(symbol)
+        if not fixtures:
+            return False
+        plan, margin = self.world.fixture_map(), float(self.cfg.get("wrong_target_radius_m", 0.08))
         return any(
-            math.hypot(p[0] - plan[f][0], p[1] - plan[f][1]) <= plan[f][2] + margin
-            for f in self._avoid_fixtures.get(symbol, ())
-            if f in plan
+            math.hypot(p[0] - plan[f][0], p[1] - plan[f][1]) <= plan[f][2] + margin for f in fixtures if f in plan
         )
 
     def _ground(self, a: AgentAction, turn: Turn) -> tuple[Any, str]:
@@ -1203,7 +1208,7 @@ class BeastAgent:
             # cover is never searched for (insert_in_device-019 asked to search for a "cup" the user
             # never spoke of, and spent the search on it)
             self._bad_nodes.add(node)
-            self.queue.remove(lambda q: q.meta.get("node") == node or q.meta.get("lift_of") == node)
+            self._drop_node_steps(node)
             return None, "deferred"
         if a.meta.get("plan_for") == instance_symbol(a.target) and self.explorer is not None:
             # nothing stands where the graph saw the asked-for object, now that the plan opened what
