@@ -108,6 +108,7 @@ EEF_BODY = "gripper0_right_eef"
 PADS = ("gripper0_right_finger1_pad_collision", "gripper0_right_finger2_pad_collision")
 RINGS = ("mug", "bowl", "plate", "tape")  # grasped over their wall (the upside-down cup: across its foot)
 WELD_PREFIX = "beast_grasp_"
+ARM_BASE_BODY = "robot0_link0"
 _SPHERE_DIRS = np.array(
     [[math.cos(a), math.sin(a), 0.0] for a in np.linspace(0.0, 2 * math.pi, 16, endpoint=False)]
     + [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]
@@ -1560,9 +1561,9 @@ class PhysicsMotion(Motion):
         side = self._side_target(world, obj, body)
         self.grasp_kind = "side" if side is not None else "top"
         if side is not None:  # under a board too low for a hand pointing down: from the side
-            point, inward, u, reg, pitch = side
-            entry = self._in_front(world, reg, point)
-            self._side_grasp(world, obj, body, point, inward, u, entry, attempts, home, pitch)
+            point, inward, u, reg, pitch, hover = side
+            entry = self._in_front(world, reg, point + np.array([0.0, 0.0, hover]))
+            self._side_grasp(world, obj, body, point, inward, u, entry, attempts, home, pitch, hover)
             return
         for k in range(attempts):
             try:
@@ -1651,9 +1652,10 @@ class PhysicsMotion(Motion):
 
     def _side_target(
         self, world: World, obj: str, body: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, st.Region, float | None] | None:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, st.Region, float | None, float] | None:
         """(grip point, approach direction, finger direction, region, the hand's pitch down in degrees:
-        None for ``grasp.side_pitch``) for a side grasp, or None.
+        None for ``grasp.side_pitch``, the height above the grip point the hand comes in at: 0 but for
+        a rim) for a side grasp, or None.
 
         Taken for an object on or in a fixture of ``grasp.side_under`` whose grasp point has less than
         ``grasp.side_below`` to the board above: a hand pointing down then has link 6 about 0.3 m above
@@ -1662,9 +1664,10 @@ class PhysicsMotion(Motion):
         box things go into level (``place.regrasp_in``), and only where ``_side_point`` takes it as it
         does for the regrasp on the top: a tape across, a mug by a handle that faces the hand (from
         above, the hand stopped 0.26 m short of a tape in the microwave it had been heated in: Table 4
-        heat_deliver-011). A bowl, a plate, a mug with its handle away: too wide, and a level hand
-        over the rim to pinch the wall had link 6 on the microwave's top (at 30 degrees down) or was
-        deflected 9 cm (at 45).
+        heat_deliver-011). A bowl or a mug with its handle away, too wide for the open fingers, is
+        pinched by its rim where the wall runs along the approach (``_rim_point``): the hand comes in
+        over the rim and goes down onto it (a hand over the front wall to pinch it had link 6 on the
+        microwave's top at 30 degrees down, and was deflected 9 cm at 45).
         """
         gc = self.pc(world)["grasp"]
         loc = st.location_of(world, obj)
@@ -1683,6 +1686,10 @@ class PhysicsMotion(Motion):
             return None
         inward, u = self._inward(reg)
         point = self._side_point(world, obj, inward, u, max_width=gc["ring_max_width"] if ring else None)
+        if point is None and boxed and instance_symbol(obj) in gc.get("rim_pinch", []):
+            point = self._rim_point(world, obj, inward, u, reg)
+            if point is not None:
+                return point, inward, u, reg, self._rim_pitch(world, point, ceiling), float(gc["rim_hover"])
         if point is None:
             return None
         if reg.half[1] - abs(float(reg.local(point)[1])) < gc["side_room"]:
@@ -1697,7 +1704,47 @@ class PhysicsMotion(Motion):
             # half its height
             point = np.array([point[0], point[1], bottom + 0.5 * height])
             pitch = float(gc["low_pitch"])
-        return point, inward, u, reg, pitch
+        return point, inward, u, reg, pitch, 0.0
+
+    def _rim_point(
+        self, world: World, obj: str, inward: np.ndarray, u: np.ndarray, reg: st.Region
+    ) -> np.ndarray | None:
+        """Where a hand coming in along ``inward``, its fingers closing along ``u``, pinches a ring's
+        wall: ``grasp.rim_depth`` below the rim, at the side (along ``u``) the arm comes in straighter
+        to (nearer the arm's base across the opening: reaching across to the far side, the forearm
+        met the box's side panel and the hand stopped 2 cm over the rim), of those that leave the hand
+        ``grasp.side_room`` to the side panel and are away from a mug's handle. None: no such side."""
+        gc = self.pc(world)["grasp"]
+        sym = instance_symbol(obj)
+        p = st.object_pos(world, obj)
+        e = st.object_extent(world, obj)
+        t = float(world.cfg["objects"][sym].get("t", 0.012))
+        r = e.radius if sym != "mug" else float(world.cfg["objects"]["mug"]["r"])
+        z = p[2] + e.top - gc["rim_depth"]
+        handle = self._mug_handle(world, obj)
+        h = None if handle is None else world.d.geom_xpos[handle] - p
+        arm = float(reg.local(world.d.xpos[world.m.body(ARM_BASE_BODY).id])[1])
+        sides = []
+        for s in (1.0, -1.0):
+            q = np.array([*(p + s * u * (r - t / 2))[:2], z])
+            across = float(reg.local(q)[1])
+            if reg.half[1] - abs(across) < gc["side_room"]:
+                continue  # the open hand (0.2 m across) would meet the side panel
+            if h is not None and float(s * u @ h) > 0.5 * float(np.linalg.norm(h[:2])):
+                continue  # the handle is on that side: the outer finger would close on it
+            sides.append((abs(across - arm), s, q))
+        return min(sides, key=lambda c: c[:2])[2] if sides else None
+
+    def _rim_pitch(self, world: World, point: np.ndarray, ceiling: float) -> float:
+        """Degrees down for a rim pinch at ``point`` under a board at ``ceiling``: the steepest with link
+        6 (``grasp.hand_height`` up the hand's axis) ``grasp.rim_headroom`` under the board, within
+        ``grasp.rim_pitch``. Steeper keeps the fingers' backs off the front wall and the forearm off the
+        box's floor (a bowl in the time machine at 20 degrees: link 5 on its front edge; 25-34 room
+        there), but a mug's rim in the microwave leaves room for 15 (at 20, link 6 met the top)."""
+        gc = self.pc(world)["grasp"]
+        lo, hi = (float(a) for a in gc["rim_pitch"])
+        room = (ceiling - gc["rim_headroom"] - float(point[2])) / gc["hand_height"]
+        return float(np.clip(math.degrees(math.asin(float(np.clip(room, -1.0, 1.0)))), lo, hi))
 
     @staticmethod
     def _inward(reg: st.Region) -> tuple[np.ndarray, np.ndarray]:
@@ -1753,10 +1800,12 @@ class PhysicsMotion(Motion):
         attempts: int,
         home: np.ndarray,
         pitch: float | None = None,
+        hover: float = 0.0,
     ) -> None:
         """In level from ``entry`` (in front of the fixture), close across the object, a probe lift on
         friction alone, then the weld assist, a small lift, and back out the way it came. ``pitch``:
-        the hand points this many degrees down (None: ``grasp.side_pitch``)."""
+        the hand points this many degrees down (None: ``grasp.side_pitch``). ``hover`` (a rim): the
+        hand comes in this far above the grip point, over the rim, and goes straight down onto it."""
         gc = self.pc(world)["grasp"]
         speed = self.pc(world)["arm"]["joint_approach_speed"]
         self._entry_point = entry
@@ -1782,7 +1831,7 @@ class PhysicsMotion(Motion):
         for _ in range(attempts):
             self._grip = -1.0
             self._joint_reach(world, entry, inward, f"in front of the {obj}", fingers=u, **kw)
-            pre = point - inward * gc["side_pre"]
+            pre = point + np.array([0.0, 0.0, hover]) if hover else point - inward * gc["side_pre"]
             for leg in self._legs(world, entry, pre):
                 self._joint_reach(world, leg, inward, f"beside the {obj}", fingers=u, **kw)
             self._joint_reach(world, point, inward, obj, speed=speed, fingers=u, **kw)  # the base may roll in
@@ -1790,15 +1839,21 @@ class PhysicsMotion(Motion):
             a, b = self._pad_contacts(world, {body})
             ok = a and b and self._finger_opening(world) > gc["min_opening"]
             if ok:
-                z0 = float(st.object_pos(world, obj)[2])
                 g, _ = self._grip_pose(world)
+                # the object where the pads hold it: a rim pinched at one side tilts the object about
+                # its far edge, its centre rising half as much as the hand (a bowl in the time machine)
+                z0 = float(st.object_pos(world, obj)[2])
+                held_at = self._body_local(world, body, g)
                 up = g + np.array([0.0, 0.0, gc["probe_lift"]])
                 lift_kw = {"roll": False, **kw}
                 self._joint_reach(world, up, inward, f"{obj} lifted", speed=speed, fingers=u, **lift_kw)
                 # the object must follow the hand: the forearm, level under a low board, may rest on the
                 # board's front edge and stop the hand short of the full probe lift (a can rose 18 of 30 mm)
                 hand = float(self._grip_pose(world)[0][2] - g[2])
-                rise = float(st.object_pos(world, obj)[2]) - z0
+                if hover:
+                    rise = float(self._body_world(world, body, held_at)[2] - g[2])
+                else:
+                    rise = float(st.object_pos(world, obj)[2]) - z0
                 a, b = self._pad_contacts(world, {body})
                 ok = a and b and hand > gc["side_min_lift"] and rise > 0.6 * hand
             if ok:
@@ -1815,6 +1870,16 @@ class PhysicsMotion(Motion):
         self._back_out(world, entry, self._grip_pose(world)[1])
         self.go_carry(world, home)
         self._still_held(world, f"the {obj} {SLIPPED} out on the way back")
+
+    @staticmethod
+    def _body_local(world: World, body: int, point: np.ndarray) -> np.ndarray:
+        """``point`` (world) in the frame of ``body`` as it is now."""
+        return world.d.xmat[body].reshape(3, 3).T @ (np.asarray(point, dtype=float) - world.d.xpos[body])
+
+    @staticmethod
+    def _body_world(world: World, body: int, local: np.ndarray) -> np.ndarray:
+        """The point ``local`` of ``body``'s frame, in the world now."""
+        return world.d.xpos[body] + world.d.xmat[body].reshape(3, 3) @ local
 
     def _legs(self, world: World, a: np.ndarray, b: np.ndarray) -> list[np.ndarray]:
         """Points from ``a`` (excluded) to ``b`` (included) along the straight line, ``grasp.entry_leg`` apart."""

@@ -12,6 +12,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
+import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
@@ -456,6 +457,58 @@ def test_a_tape_in_the_microwave_is_taken_out_from_the_side_at_half_its_height(w
     assert world.held is None and ("on", "tape", "table") in world.predicates()
 
 
+def test_a_bowl_in_the_time_machine_is_pinched_by_its_rim_at_the_side_and_comes_out(world, tmp_path):
+    """Table 4 heat_deliver-017, color_deliver-029: a bowl (0.15 m across) is too wide for the open
+    fingers from the side, and from above, under a box's top, the hand stopped 0.24-0.28 m short of
+    it. The hand now comes in over the rim, pointing ``grasp.rim_pitch`` down, and goes down onto the
+    wall where it runs along the approach; the probe lift counts the rim rising with the pads (the
+    bowl tilts about its far edge, its centre rising half as much). It comes out onto the table."""
+    world.reset(
+        layout(
+            tmp_path,
+            16001,
+            {"time_machine": 1, "microwave": 0, "counter": 2, "table": 3},
+            "{id: bowl, on: time_machine}",
+        )
+    )
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "time_machine"), ("open", "time_machine"), ("pickup", "bowl"))
+    assert world.held == "bowl" and motion.grasp_kind == "side"
+    do(world, ("goto", "table"), ("place", "table"))
+    assert world.held is None and ("on", "bowl", "table") in world.predicates()
+
+
+def test_a_mug_in_the_microwave_with_its_handle_away_is_pinched_by_its_rim(world, tmp_path):
+    """Table 4 pickup_deliver-027, repair_deliver-014: a mug (0.08 m across) with its handle away from
+    the hand was out of reach in a box (taken by its handle only when that faced the hand). Its wall
+    is pinched at the side of the rim away from the handle, the hand 15 degrees down (at 20 link 6
+    met the microwave's top, at 10 the palm its front wall)."""
+    world.reset(
+        layout(
+            tmp_path, 16001, {"time_machine": 1, "microwave": 0, "counter": 2, "table": 3}, "{id: mug, on: microwave}"
+        )
+    )
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "microwave"), ("open", "microwave"))
+    inward, _ = motion._inward(st.fixture_region(world, "microwave"))
+    pos = st_pos(world, "mug")
+    handle = motion._mug_handle(world, "mug")
+    h = world.d.geom_xpos[handle] - pos
+    turn = math.atan2(inward[1], inward[0]) - math.atan2(h[1], h[0])
+    q = np.zeros(4)
+    mujoco.mju_mulQuat(
+        q,
+        np.array([math.cos(turn / 2), 0.0, 0.0, math.sin(turn / 2)]),
+        world.d.xquat[world.env.movable_body_ids["mug"]],
+    )
+    world.set_object_pose("mug", pos, q)
+    motion.hold(world, 5)
+    h = world.d.geom_xpos[handle] - st_pos(world, "mug")
+    assert float(h[:2] @ inward[:2]) > 0.9 * float(np.linalg.norm(h[:2]))  # the handle points away
+    do(world, ("pickup", "mug"))
+    assert world.held == "mug" and motion.grasp_kind == "side"
+
+
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
     """The side grip of a deep object is moved towards the hand (at most ``side_depth`` of it behind
     the grip); the footed cup is taken across its foot, so that shift closed the fingers 5 cm in front
@@ -835,7 +888,6 @@ def test_a_handle_is_aimed_where_the_part_is_now(world, monkeypatch):
     drive, the fingers closed in front of the cabinet's bar (closes in benchmarks/bench_doors.py
     went 0/5 -> 4/5). Here the base is set down where the drive ends, the door is nudged by 0.08 rad,
     and the aim is checked; the grasp itself is not run."""
-    import mujoco
 
     world.reset(world.spec_path)
     motion = world.skills["goto"].motion
@@ -873,7 +925,6 @@ def test_the_way_out_of_an_open_door_runs_along_the_leaf_past_its_free_edge(worl
     arm swept the edge and swung the door shut by 0.2 rad (fridge seed 1). The route now backs off,
     runs along the leaf with the heading kept to past the free edge, then rounds it; the legs up to
     there keep the base's footprint off the leaf. Geometry only: the base is not driven."""
-    import mujoco
 
     from sim.physics_motion import door_segments, footprint_check
 
@@ -923,7 +974,6 @@ def test_the_fuse_box_lever_is_thrown_from_a_stance_clear_of_the_door_leaf(world
     base stood: the base rolled into the leaf reaching for the lever and missed it by 0.2 m (4 of 5
     lever throws in bench_physics). The lever is now taken from a pose clear of the leaf whose line to
     it passes no leaf, the base standing, and the hand follows its arc up to power."""
-    import mujoco
 
     from sim.physics_motion import door_segments, footprint_check, free_near
 

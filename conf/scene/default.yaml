@@ -97,6 +97,14 @@ physics:
     side_pitch: 15        # degrees the side grasp's hand points down from level (its forearm clears the board)
     low_pitch: 30         # ... in a box, for a thing lower than twice side_low (a tape, a lemon), taken at half its height
     side_depth: 0.03      # m of a deep object behind the side grip at most (the palm is 4 cm behind it)
+    rim_pinch: [bowl, mug]  # rings too wide for the open fingers, in a box: the wall pinched at the rim's
+                          # side, where it runs along the approach (the hand in over the rim, then down)
+    rim_pitch: [10, 30]   # degrees down for it, at least and at most: the steepest that keeps link 6 rim_headroom
+                          # under the box's top (a mug in the microwave: 15; at 20 link 6 met the top, at 10 the palm
+                          # its front wall; a bowl in the time machine at 20: the forearm on the box's floor, at 25-30 held)
+    rim_headroom: 0.08    # m between link 6 and the board above (its collision radius and a margin)
+    rim_hover: 0.04       # m above the grip point the hand comes in at, over the rim
+    rim_depth: 0.01       # m below the rim's top where the pads close
     hand_half: 0.1        # m: half the hand's length along the fingers' closing line (a ring's wall is
     hand_clearance: 0.04  # pinched where nothing stands higher than this above the grip under either end)
     finger_reach: 0.05    # m from the grip to the outside of an open fingertip, along the closing line
