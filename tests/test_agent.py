@@ -123,6 +123,35 @@ def test_out_of_range_is_recovered_and_the_goal_holds(world):
     assert world.held is None and agent.belief.held is None
 
 
+def test_a_box_found_closed_again_at_a_place_is_reopened_and_the_recipe_goes_on(world):
+    """Physics heat_deliver-016: the user opened the microwave, the base later drove its door to, and
+    "heat it up" skipped the open (believed open) and its place was refused ("the microwave is
+    closed"): the agent said so and dropped the close and the run. It now opens the box again
+    and goes on with the rest of the instruction; the tape ends heated in the closed microwave."""
+    _scene(world, objects=[{"id": "tape", "on": "counter"}])
+    heat = [("pickup", "none"), ("goto", "microwave"), ("open", "microwave"), ("place", "microwave")]
+    heat += [("close", "microwave"), ("toggle", "microwave")]
+    agent = _agent(
+        world,
+        {"open the microwave": [("goto", "microwave"), ("open", "microwave")], "pick up the tape": [("pickup", "tape")]}
+        | {"heat it up": heat},
+    )
+    agent.start()
+    assert agent.handle("open the microwave").steps[-1].status == "ActionSuccessful"
+    assert world.execute([("close", "microwave")])[0].success  # behind the agent's back
+    t = agent.handle("pick up the tape")
+    if t.question:
+        t = agent.handle("yes")
+    assert world.held == "tape"
+    t = agent.handle("heat it up")
+    steps = [(s.action, s.target, s.status) for s in t.steps]
+    refused = steps.index(("place", "microwave", "ReceptacleIsClosed"))
+    assert ("open", "microwave", "ActionSuccessful") in steps[refused:], steps
+    assert steps[-3:] == [(a, "microwave", "ActionSuccessful") for a in ("place", "close", "toggle")], steps
+    assert {("inside", "tape", "microwave"), ("heated", "tape")} <= set(world.predicates())
+    assert not t.failed and any("microwave" in said and "open" in said for said in t.says)
+
+
 def test_what_the_head_camera_misses_the_wrist_camera_finds(world):
     """A can on a shelf board is out of the head camera's view at the shelf; the wrist camera's low
     front view sees it, and the agent picks it up without a search."""

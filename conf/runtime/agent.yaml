@@ -9,6 +9,8 @@ max_batches_per_utterance: 40   # the paper's K: batches the agent may run befor
 recover_out_of_range: true   # TargetOutOfRange: go to the target and retry, without asking the user
 max_recoveries: 2            # per action
 regrasp_slipped: true        # a pickup that slipped (physics): go to the object again and retry (max_recoveries)
+reopen_to_place: true        # a place refused because the box is closed (it was open: physics, a door the base pushed
+                             # to): open it again (a full hand sets the object down first) and place, then go on
 initial_look_around: true    # look around once when a session starts, so belief knows what is in view
 wrist_grounding: true        # no mask in the head camera: look with the wrist camera (scan and front views) first
 map_check: true              # a fixture's mask must lie where the floor plan has that fixture (depth back-projection)
@@ -97,6 +99,7 @@ phrases:
   lift_cover: ["The {object} is under a {cover}: I'll lift the {cover} off first.",
                "There's a {cover} over the {object}. Let me move it out of the way."]
   not_holding: ["I'm not holding anything. What should I pick up first?", "My hands are empty, so there is nothing to put down. What should I pick up?"]
+  reopen: ["The {object} has closed again. I'll open it and try once more.", "The {object} is shut now, let me open it again."]
   already_open: ["The {object} is already open.", "It's open already."]
   already_closed: ["The {object} is already closed.", "It's closed already."]
   unsure_action: ["I'm not sure how to do that. Could you tell me step by step?", "I don't know that action. Can you break it down for me?"]

@@ -954,9 +954,33 @@ class BeastAgent:
                     ]
                     self.queue.push_front([*fix, a])
                     return
+                if self._reopen(a, box, turn):
+                    return
         turn.says.append(self.dialog.error(res.status, sym, a.action, SLIPPED if SLIPPED in res.message else None))
         turn.failed = True
         self._stop(clear=True)
+
+    def _reopen(self, a: AgentAction, box: str, turn: Turn) -> bool:
+        """A place into a box that is closed though the agent believed it open (physics: the base
+        drove the door to, heat_deliver-016): open it again and place, the rest of the instruction
+        (close, toggle) then goes on; with a full hand the open sets the object down first."""
+        if (
+            a.action != "place"
+            or instance_symbol(str(a.target)) != box
+            or not self.cfg.get("reopen_to_place", True)
+            or a.retries >= int(self.cfg["max_recoveries"])
+        ):
+            return False
+        a.retries += 1
+        turn.says.append(self.dialog.say("reopen", object=box))
+        self.queue.push_front(
+            [
+                AgentAction("open", box, a.instruction, origin="recovery"),
+                AgentAction("goto", box, a.instruction, origin="recovery"),
+                a,
+            ]
+        )
+        return True
 
     def _regrasp(self, a: AgentAction, res: Any, turn: Turn) -> bool:
         """A grasp that slipped (physics: no two-finger hold, or out on the way up) is tried again
