@@ -152,6 +152,22 @@ def test_a_box_found_closed_again_at_a_place_is_reopened_and_the_recipe_goes_on(
     assert not t.failed and any("microwave" in said and "open" in said for said in t.says)
 
 
+def test_a_place_into_a_box_never_seen_open_is_left_to_the_user(world):
+    """The reopen is for a box the agent believed open: one it never opened stays the user's call."""
+    _scene(world, objects=[{"id": "tape", "on": "counter"}])
+    agent = _agent(
+        world, {"pick up the tape": [("pickup", "tape")], "put it in the microwave": [("place", "microwave")]}
+    )
+    agent.start()
+    t = agent.handle("pick up the tape")
+    if t.question:
+        t = agent.handle("yes")
+    t = agent.handle("put it in the microwave")
+    steps = [(s.action, s.target, s.status) for s in t.steps]
+    assert ("place", "microwave", "ReceptacleIsClosed") in steps and not any(a == "open" for a, _, _ in steps), steps
+    assert world.held == "tape" and t.failed and any("closed" in said or "shut" in said for said in t.says)
+
+
 def test_what_the_head_camera_misses_the_wrist_camera_finds(world):
     """A can on a shelf board is out of the head camera's view at the shelf; the wrist camera's low
     front view sees it, and the agent picks it up without a search."""

@@ -9,7 +9,7 @@ max_batches_per_utterance: 40   # the paper's K: batches the agent may run befor
 recover_out_of_range: true   # TargetOutOfRange: go to the target and retry, without asking the user
 max_recoveries: 2            # per action
 regrasp_slipped: true        # a pickup that slipped (physics): go to the object again and retry (max_recoveries)
-reopen_to_place: true        # a place refused because the box is closed (it was open: physics, a door the base pushed
+reopen_to_place: true        # a place refused because a box believed open is closed (physics: a door the base pushed
                              # to): open it again (a full hand sets the object down first) and place, then go on
 initial_look_around: true    # look around once when a session starts, so belief knows what is in view
 wrist_grounding: true        # no mask in the head camera: look with the wrist camera (scan and front views) first

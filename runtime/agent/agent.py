@@ -941,6 +941,7 @@ class BeastAgent:
         if res.status == "ReceptacleIsClosed" and res.resolved:
             box = self._closed_box(a, res)
             if box:
+                believed_open = self.belief.open.get(box, False)
                 self.belief.open[box] = False
                 sym = box
                 searching = a.origin == "plan" or a.meta.get("searched")
@@ -954,7 +955,7 @@ class BeastAgent:
                     ]
                     self.queue.push_front([*fix, a])
                     return
-                if self._reopen(a, box, turn):
+                if believed_open and self._reopen(a, box, turn):
                     return
         turn.says.append(self.dialog.error(res.status, sym, a.action, SLIPPED if SLIPPED in res.message else None))
         turn.failed = True
@@ -963,7 +964,8 @@ class BeastAgent:
     def _reopen(self, a: AgentAction, box: str, turn: Turn) -> bool:
         """A place into a box that is closed though the agent believed it open (physics: the base
         drove the door to, heat_deliver-016): open it again and place, the rest of the instruction
-        (close, toggle) then goes on; with a full hand the open sets the object down first."""
+        (close, toggle) then goes on; with a full hand the open sets the object down first. A box
+        the agent never saw open is the user's to open (the error says so)."""
         if (
             a.action != "place"
             or instance_symbol(str(a.target)) != box
