@@ -7,7 +7,9 @@ For every seeded scene, up to ``--per-scene`` accessible objects on open surface
 (a failure there is reported and not counted), then ``goto`` and ``place`` onto ``--onto`` (into it,
 for a container: the scene then has its door or drawer open from the start). Prints one
 line per try (seed, object, how it was grasped, the place's status and message, how far the object
-is turned from how it stood, wall time) and the count per object class as Markdown.
+is turned from how it stood, wall time) and the count per object class as Markdown. ``--back``: a
+placed object is then picked up again from where it came to rest (a heat or repair mission takes
+the thing back out of the microwave or the time machine), and the count is of round trips.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ def main() -> None:
     ap.add_argument("--scenes", type=int, default=4)
     ap.add_argument("--per-scene", type=int, default=2)
     ap.add_argument("--objects", default="", metavar="CLASSES", help="comma-separated object classes to try (all)")
+    ap.add_argument("--back", action="store_true", help="then pick each placed object up again (the round trip)")
     add_overrides(ap, "physics.grasp.side_pitch=0")
     args = ap.parse_args()
     cfg = scene_config(ap, args)
@@ -73,6 +76,8 @@ def main() -> None:
                 continue
             kind = motion.grasp_kind
             out = world.execute([("goto", args.onto), ("place", args.onto)])
+            if args.back and all(r.success for r in out):
+                out += world.execute([("pickup", obj)])
             ok = all(r.success for r in out)
             tally[instance_symbol(obj)][0] += 1
             tally[instance_symbol(obj)][1] += ok
@@ -84,8 +89,12 @@ def main() -> None:
                 flush=True,
             )
     seeds = f"{args.first_seed}..{args.first_seed + args.scenes - 1}"
+    what = "placed and taken back" if args.back else "placed"
     report(
-        tally, f"Placed onto the {args.onto} in physics fidelity, seeds {seeds}", "placed", time.perf_counter() - t_all
+        tally,
+        f"{what.capitalize()} on the {args.onto} in physics fidelity, seeds {seeds}",
+        what,
+        time.perf_counter() - t_all,
     )
 
 
