@@ -59,9 +59,11 @@ def main() -> None:
     for seed in range(args.first_seed, args.first_seed + args.scenes):
         world.reset(seed)
         scene = seed
-        if world.onto.is_afforded("open", args.onto):  # a container: its door or drawer open from the start
-            scene = copy.deepcopy(world.spec)
+        if world.onto.is_afforded("open", args.onto):  # a container: its door or drawer open from the start,
+            scene = copy.deepcopy(world.spec)  # and empty (a microwave holds one thing: full, nothing is tried)
             scene.fixtures[args.onto].open = True
+            gone = {o.id for o in scene.objects if o.on == args.onto}
+            scene.objects = [o for o in scene.objects if o.id not in gone and o.under not in gone]
             world.reset(scene)
         objs = [o for o in on_open_surfaces(world) if st.location_of(world, o)[1] != args.onto]
         objs = [o for o in objs if not only or instance_symbol(o) in only][: args.per_scene]
