@@ -1998,12 +1998,20 @@ class PhysicsMotion(Motion):
         mujoco.mj_kinematics(m, d)
         return r.ok(world.arm.tolerance)
 
-    def spot_preference(self, world: World) -> np.ndarray | None:
-        """A thing goes down nearest ``place.prefer_ahead`` straight in front of the base: a can set
+    def spot_preference(self, world: World, target: str | None = None) -> np.ndarray | None:
+        """In a box of ``place.regrasp_in``, the middle of its floor: only there does the 0.2 m hand
+        have ``grasp.side_room`` to either side panel to take it out again (put in 0.7 m ahead of a
+        base standing off to one side, a bottle was against the time machine's side panel, and the
+        hand came for it from above and stopped 0.14 m short: repair_deliver-021). Elsewhere a
+        thing goes down nearest ``place.prefer_ahead`` straight in front of the base: a can set
         down in a counter's far corner (0.79 m out) slipped on the re-pickup three times in a row. So
         does one held from the side since it goes down along joint paths (``_set_in_level``; the OSC
         did not get the level hand down 0.68 m ahead): at random, the bread heated in
         scripts/demo_physics.py was to go 0.98 m out on the table, the level reach 3 cm short."""
+        if target in self.pc(world)["place"].get("regrasp_in", []):
+            reg = st.fixture_region(world, target)
+            if reg is not None:
+                return reg.to_world(np.zeros(3))[:2]
         x, y, yaw = world.base_pose()
         ahead = float(self.pc(world)["place"]["prefer_ahead"])
         return np.array([x + ahead * math.cos(yaw), y + ahead * math.sin(yaw)])

@@ -122,8 +122,8 @@ class Motion(ABC):
     @abstractmethod
     def release(self, world: World, obj: str, pos: np.ndarray) -> None: ...
 
-    def spot_preference(self, world: World) -> np.ndarray | None:
-        """A world xy that ``place`` takes the free spot nearest to (None: the receptacle's centre
+    def spot_preference(self, world: World, target: str | None = None) -> np.ndarray | None:
+        """A world xy that ``place`` takes the free spot on/in ``target`` nearest to (None: the receptacle's centre
         first, then seeded random spots, as in ``fast``, where the arm reaches every spot alike)."""
         return None
 
@@ -460,7 +460,7 @@ class Place(Skill):
         cap = world.cfg["capacity"].get(instance_symbol(target))
         if cap is not None and len(st.contents(world, target)) >= cap:
             raise Failure("ReceptacleIsFull", f"the {target} already holds {cap} object(s)")
-        near = self.motion.spot_preference(world)
+        near = self.motion.spot_preference(world, target)
         spot = world.free_spot(target, held, accept=lambda p: self.motion.can_release(world, held, p), near=near)
         if spot is None:  # no free spot at all, or none the arm reaches (release then says so)
             spot = world.free_spot(target, held, near=near)
