@@ -1218,14 +1218,13 @@ class PhysicsMotion(Motion):
             radial /= max(float(np.linalg.norm(radial)), 1e-9)
             return np.array([p[0], p[1], top - foot * scale / 2]), radial
         if sym in RINGS:
-            t = float(world.cfg["objects"][sym].get("t", 0.012)) if sym != "tape" else 0.012
-            r = e.radius if sym != "mug" else float(world.cfg["objects"]["mug"]["r"])
+            wall = self._wall_radius(world, obj, e)
             body = world.env.movable_body_ids[obj]
             # the wall nearest the robot whose pinch keeps the 0.2 m hand off the rims and walls around
             # (a tape near a sink's front rim: the hand stopped on the rim 11 cm above it)
             faces = self._ring_faces(world, obj, np.array([x - p[0], y - p[1], 0.0]))
             z = top - min(gc["depth"], 0.6 * e.height)
-            points = [np.array([*(p + f * (r - t / 2))[:2], z]) for f in faces]
+            points = [np.array([*(p + f * wall)[:2], z]) for f in faces]
             k = next(
                 (i for i, (q, f) in enumerate(zip(points, faces, strict=True)) if self._hand_clear(world, q, f, body)),
                 0,
@@ -1263,6 +1262,15 @@ class PhysicsMotion(Motion):
             best,
         )
         return point, best
+
+    @staticmethod
+    def _wall_radius(world: World, obj: str, e: st.Extent) -> float:
+        """How far a ring's wall (its centre line) is from its axis: a mug's body, not its handle; a
+        tape's band taken as 1.2 cm thick."""
+        sym = instance_symbol(obj)
+        t = float(world.cfg["objects"][sym].get("t", 0.012)) if sym != "tape" else 0.012
+        r = e.radius if sym != "mug" else float(world.cfg["objects"]["mug"]["r"])
+        return r - t / 2
 
     @staticmethod
     def _corners(world: World, obj: str) -> np.ndarray:
@@ -1715,18 +1723,16 @@ class PhysicsMotion(Motion):
         met the box's side panel and the hand stopped 2 cm over the rim), of those that leave the hand
         ``grasp.side_room`` to the side panel and are away from a mug's handle. None: no such side."""
         gc = self.pc(world)["grasp"]
-        sym = instance_symbol(obj)
         p = st.object_pos(world, obj)
         e = st.object_extent(world, obj)
-        t = float(world.cfg["objects"][sym].get("t", 0.012))
-        r = e.radius if sym != "mug" else float(world.cfg["objects"]["mug"]["r"])
+        wall = self._wall_radius(world, obj, e)
         z = p[2] + e.top - gc["rim_depth"]
         handle = self._mug_handle(world, obj)
         h = None if handle is None else world.d.geom_xpos[handle] - p
         arm = float(reg.local(world.d.xpos[world.m.body(ARM_BASE_BODY).id])[1])
         sides = []
         for s in (1.0, -1.0):
-            q = np.array([*(p + s * u * (r - t / 2))[:2], z])
+            q = np.array([*(p + s * u * wall)[:2], z])
             across = float(reg.local(q)[1])
             if reg.half[1] - abs(across) < gc["side_room"]:
                 continue  # the open hand (0.2 m across) would meet the side panel
