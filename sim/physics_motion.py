@@ -729,6 +729,12 @@ class PhysicsMotion(Motion):
         out_max = np.abs(np.asarray(osc.output_max, dtype=float))
         return np.clip(np.concatenate([dp, dr]) / out_max, -1.0, 1.0)
 
+    def _near_pose(self, world: World, pos: np.ndarray, R: np.ndarray, within: tuple[float, float]) -> bool:
+        """Whether the grip is within ``within`` (metres, degrees) of ``pos`` / ``R`` (world)."""
+        gp, gR = self._grip_pose(world)
+        turn = math.degrees(float(np.linalg.norm(_axis_angle(R @ gR.T))))
+        return float(np.linalg.norm(pos - gp)) <= float(within[0]) and turn <= float(within[1])
+
     def hold(self, world: World, n: int) -> None:
         """``n`` control steps with the arm where it is and the base still."""
         gp, gR = self._grip_pose(world)
@@ -1140,7 +1146,13 @@ class PhysicsMotion(Motion):
         hold_R = getattr(world, "_physics_hold_R", None)
         lR = hold_R if hold_R is not None else ctx["carry"][1]
         vmax, wmax = float(bc["max_speed"]), float(bc["max_turn"])
-        steps, stalled, blocked, unstuck = 0, [], False, not plan
+        # backs off a contact it stalled on and plans again up to ``base.unstick_tries`` times (none unplanned)
+        steps, stalled, blocked, unstuck = 0, [], False, 0 if plan else int(bc.get("unstick_tries", 1))
+        # once the hand is at the carry pose, its joints are held (joint PD, as ``_track_base``): the
+        # OSC tracks it through per-step deltas and lags a turning base (the hand swung 0.23 m out to
+        # the side in a 3 rad turn and shut the microwave's door: bench_pickup --onto microwave seed 1)
+        within = bc.get("hold_arm_within")
+        q_hold = None
         i = 0
         while i < len(path):
             wp = path[i]
@@ -1161,11 +1173,11 @@ class PhysicsMotion(Motion):
                     touching = self._touches(world, base)
                     far = math.hypot(pose[0] - x, pose[1] - y) > bc["blocked_tolerance"]
                     blocked = last and touching
-                    away = self._away_from_contact(world, base) if touching and far and not unstuck else None
+                    away = self._away_from_contact(world, base) if touching and far and unstuck < int(bc.get("unstick_tries", 1)) else None
                     if away is not None:  # caught on a fixture the floor plan let it pass: off it, plan again
                         self._back_off(world, away)
                         again = plan_path(world, world.base_pose(), pose)
-                        unstuck, replan = True, again is not None
+                        unstuck, replan = unstuck + 1, again is not None
                         if replan:
                             path, i = again, 0
                     break
@@ -1175,7 +1187,10 @@ class PhysicsMotion(Motion):
                     v *= vmax / nv
                 w = float(np.clip(bc["kp_yaw"] * eyaw, -wmax, wmax))
                 bp, bR = self._base_frame(world)
-                self.step(world, arm=self._arm_action(world, bp + bR @ lp, bR @ lR), base=np.array([v[0], v[1], w]))
+                if q_hold is None and within is not None and self._near_pose(world, bp + bR @ lp, bR @ lR, within):
+                    q_hold = world.d.qpos[world._arm_qadr].copy()
+                arm = self._arm_action(world, bp + bR @ lp, bR @ lR)
+                self.step(world, arm=arm, base=np.array([v[0], v[1], w]), arm_q=q_hold)
                 steps += 1
             if not replan:
                 i += 1

@@ -6,6 +6,7 @@ world per module; each test resets it to the scene it needs.
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 
@@ -507,6 +508,40 @@ def test_a_mug_in_the_microwave_with_its_handle_away_is_pinched_by_its_rim(world
     assert float(h[:2] @ inward[:2]) > 0.9 * float(np.linalg.norm(h[:2]))  # the handle points away
     do(world, ("pickup", "mug"))
     assert world.held == "mug" and motion.grasp_kind == "side"
+
+
+def test_a_drive_that_turns_holds_the_arm_and_leaves_an_open_door_alone(world):
+    """bench_pickup --onto microwave seed 1: the goto to a thing in the open microwave turns the base
+    3 rad on the way, and the OSC's per-step deltas lagged the turn: the hand swung 0.23 m out to the
+    side and pushed the door from -1.6 to -0.44 rad, shut enough that the pickup was refused
+    (``ReceptacleIsClosed``). The drive now holds the arm's joints once the hand is at its carry pose."""
+    world.reset(1)
+    spec = copy.deepcopy(world.spec)
+    for o in spec.objects:
+        if o.id == "bread":
+            o.on, o.xy, o.under = "microwave", None, None
+    spec.objects = [o for o in spec.objects if o.id == "bread" or (o.on != "microwave" and o.under != "bread")]
+    spec.fixtures["microwave"].open = True
+    world.reset(spec)
+    motion = world.skills["goto"].motion
+    hinge = world.d.joint(world.env.fixtures["microwave"].name_of("door_hinge"))
+    q0 = float(hinge.qpos[0])
+    lp, _ = motion._ctx(world)["carry"]
+    swing = []
+
+    def off_carry(w):  # how far the hand is from its carry pose, in the base's frame
+        bp, bR = motion._base_frame(w)
+        swing.append(float(np.linalg.norm((motion._grip_pose(w)[0] - bp) @ bR - lp)))
+
+    motion.observer = off_carry
+    try:
+        do(world, ("goto", "bread"))
+    finally:
+        motion.observer = None
+    assert abs(float(hinge.qpos[0]) - q0) < 0.05, (q0, float(hinge.qpos[0]))
+    assert max(swing) < 0.1, max(swing)
+    do(world, ("pickup", "bread"))
+    assert world.held == "bread"
 
 
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):

@@ -54,10 +54,13 @@ physics:
     waypoint_tolerance: 0.12
     blocked_tolerance: 0.3  # m: a base stopped by a fixture this close to the goal pose has arrived
     unstick: 0.08         # m: a drive that starts pressed against a fixture first backs off this far
+    unstick_tries: 2      # times a drive that stalls against a fixture backs off it and plans again
     footprint: [-0.55, 0.45, -0.25, 0.25]  # base and carried arm, box in the base frame (x0, x1, y0, y1)
     door_margin: 0.08     # m kept between that box and an open door's leaf
     box_allowance: 0.0    # m that box may go into a fixture's box on a planned way (start and goal aside)
     arm_speed: 0.3        # m/s: base speed limit while the arm works
+    hold_arm_within: [0.02, 3.0]  # m, deg: a drive holds the arm's joints once the hand is this near its
+                          # carry pose (the OSC lagged a turning base by 0.23 m); null: the OSC all the way
     stall_steps: 15       # control steps without progress before the base gives up on a waypoint
     max_steps: 400        # control steps per drive
     stop_steps: 4         # control steps holding still after arriving
