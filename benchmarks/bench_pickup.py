@@ -84,7 +84,9 @@ def main() -> None:
                         o.on, o.xy, o.under = "floor_nowhere", None, None
                 spec.objects = [o for o in spec.objects if o.on != "floor_nowhere"]
                 kept = {o.id for o in spec.objects}
-                spec.objects = [o for o in spec.objects if o.under is None or o.under in kept]  # none under a removed one
+                spec.objects = [
+                    o for o in spec.objects if o.under is None or o.under in kept
+                ]  # none under a removed one
                 if args.onto in spec.fixtures and world.onto.is_afforded("open", args.onto):
                     spec.fixtures[args.onto].open = True
                 scenes[obj] = spec

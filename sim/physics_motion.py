@@ -1173,7 +1173,11 @@ class PhysicsMotion(Motion):
                     touching = self._touches(world, base)
                     far = math.hypot(pose[0] - x, pose[1] - y) > bc["blocked_tolerance"]
                     blocked = last and touching
-                    away = self._away_from_contact(world, base) if touching and far and unstuck < int(bc.get("unstick_tries", 1)) else None
+                    away = (
+                        self._away_from_contact(world, base)
+                        if touching and far and unstuck < int(bc.get("unstick_tries", 1))
+                        else None
+                    )
                     if away is not None:  # caught on a fixture the floor plan let it pass: off it, plan again
                         self._back_off(world, away)
                         again = plan_path(world, world.base_pose(), pose)
