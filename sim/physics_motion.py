@@ -1494,6 +1494,15 @@ class PhysicsMotion(Motion):
         reg = st.fixture_region(world, loc[1])
         return None if reg is None else self._in_front(world, reg, point)
 
+    def _entry_along(self, world: World, reg: st.Region, point: np.ndarray, inward: np.ndarray) -> np.ndarray:
+        """Where a hand coming in along ``inward`` (level) to ``point`` starts: as :meth:`_in_front` (out
+        past the region's open face, at the point's height), on the line in for a turned approach."""
+        normal = self._inward(reg)[0]
+        if float(normal @ inward) > 1.0 - 1e-9:
+            return self._in_front(world, reg, point)
+        out = float(reg.half[0] + self.pc(world)["place"]["entry_out"] - reg.local(point)[0])
+        return point - inward * out / max(float(normal @ inward), 1e-3)
+
     def _in_front(self, world: World, reg: st.Region, point: np.ndarray) -> np.ndarray:
         """``point`` moved out to ``place.entry_out`` in front of the region's open face, at its height."""
         local = reg.local(point)
@@ -1589,7 +1598,7 @@ class PhysicsMotion(Motion):
         self.grasp_kind = "side" if side is not None else "top"
         if side is not None:  # under a board too low for a hand pointing down: from the side
             point, inward, u, reg, pitch, hover = side
-            entry = self._in_front(world, reg, point + np.array([0.0, 0.0, hover]))
+            entry = self._entry_along(world, reg, point + np.array([0.0, 0.0, hover]), inward)
             self._side_grasp(world, obj, body, point, inward, u, entry, attempts, home, pitch, hover)
             return
         for k in range(attempts):
@@ -1717,9 +1726,13 @@ class PhysicsMotion(Motion):
             point = self._rim_point(world, obj, inward, u, reg)
             if point is not None:
                 return point, inward, u, reg, self._rim_pitch(world, point, ceiling), float(gc["rim_hover"])
+        if point is None and boxed and not ring:
+            yawed = self._yawed_side(world, obj, inward, reg)
+            if yawed is not None:
+                point, inward, u = yawed
         if point is None:
             return None
-        if reg.half[1] - abs(float(reg.local(point)[1])) < gc["side_room"]:
+        if not self._side_clear(world, reg, point, inward, u):
             return None  # the open hand (0.2 m across) would meet the side panel
         pitch = None
         pts = self._corners(world, obj)
@@ -1732,6 +1745,43 @@ class PhysicsMotion(Motion):
             point = np.array([point[0], point[1], bottom + 0.5 * height])
             pitch = float(gc["low_pitch"])
         return point, inward, u, reg, pitch, 0.0
+
+    def _yawed_side(
+        self, world: World, obj: str, inward: np.ndarray, reg: st.Region
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(grip point, approach, finger direction) of a side grasp that comes into a box turned up to
+        ``grasp.side_yaw`` degrees off its inward normal, the least turn first, for a long thing
+        lying across the opening (a banana, a spoon: along the fingers' line longer than they open,
+        and from above the hand stopped 0.3 m short under the microwave's top); None: no turn fits
+        it, or the turned hand would meet a side panel on its straight way in."""
+        gc = self.pc(world)["grasp"]
+        top, step = float(gc.get("side_yaw", 0.0)), float(gc.get("side_yaw_step", 5.0))
+        for deg in sorted(np.arange(-top, top + 1e-6, step), key=lambda a: (abs(a), a)):
+            if abs(deg) < 1e-6:
+                continue
+            a = math.radians(float(deg))
+            turned = _rz(a) @ inward
+            across = np.array([-turned[1], turned[0], 0.0])
+            point = self._side_point(world, obj, turned, across)
+            if point is not None and self._side_clear(world, reg, point, turned, across):
+                return point, turned, across
+        return None
+
+    def _side_clear(self, world: World, reg: st.Region, point: np.ndarray, inward: np.ndarray, u: np.ndarray) -> bool:
+        """Whether the open hand, ``grasp.side_room`` either side of the grip along ``u``, stays off the
+        region's side panels on its straight way in along ``inward`` (inside the box only). Along the
+        region's own inward normal that is the grip point's ``side_room`` to the panels."""
+        gc = self.pc(world)["grasp"]
+        room = float(gc["side_room"])
+        if float(self._inward(reg)[0] @ inward) > 1.0 - 1e-9:
+            return reg.half[1] - abs(float(reg.local(point)[1])) >= room
+        depth = 2 * float(reg.half[0]) + float(gc["side_pre"])
+        for t in np.arange(0.0, depth + 1e-9, 0.02):
+            for side in (room, -room):
+                q = reg.local(point - inward * t + u * side)
+                if q[0] < reg.half[0] and abs(float(q[1])) > reg.half[1]:
+                    return False
+        return True
 
     def _rim_point(
         self, world: World, obj: str, inward: np.ndarray, u: np.ndarray, reg: st.Region
@@ -2374,9 +2424,29 @@ class PhysicsMotion(Motion):
         goal = at - off
         roll, torso, q_arm, _ = self._plan(world, goal, DOWN, f"the spot over the {bin_name} for {obj}")
         self._posture(world, q_arm)
-        self.move_grip(world, goal + np.array([0.0, 0.0, pc["clearance"]]), R, torso=torso, roll=roll)
-        self.move_grip(world, goal, R, torso=torso, speed=pc["speed"])
+        above = goal + np.array([0.0, 0.0, pc["clearance"]])
+        self.move_grip(world, above, R, torso=torso, roll=roll)
+
+        def short() -> float:  # how far the hand is (level) from where it lets go
+            return float(np.linalg.norm((self._grip_pose(world)[0] - goal)[:2]))
+
+        if short() > pc["drop_tolerance"]:
+            # the straight way over the bin met a fixture (link 5 on a shelf beside the trash can: the
+            # hand opened 0.48 m short and the bowl fell onto the shelf, pickup_deliver-000): a joint path
+            try:
+                torso, _ = self._joint_reach(world, above, R[:, 2], f"over the {bin_name}", fingers=R[:, 0])
+            except Failure:
+                pass
+        if short() <= pc["drop_tolerance"]:
+            self.move_grip(world, goal, R, torso=torso, speed=pc["speed"])
         self._still_held(world, f"the {obj} was lost on the way to the {bin_name}")
+        if short() > pc["drop_tolerance"]:  # not over the bin: it stays in the hand
+            miss = short()
+            self.go_carry(world, home)
+            self._still_held(world, f"the {obj} was lost on the way back from the {bin_name}")
+            raise Failure(
+                "TargetOutOfRange", f"the arm could not get the {obj} over the {bin_name} ({miss:.2f} m short)"
+            )
         self._open_hand(world)
         g, _ = self._grip_pose(world)
         self.move_grip(world, g + np.array([0.0, 0.0, pc["retract"]]), R, torso=torso)

@@ -80,6 +80,20 @@ def layout(tmp_path, seed: int, slots: dict, objects: str = "{id: mug, on: table
     return path
 
 
+def alone_in(world, seed: int, obj: str, box: str):
+    """Reset ``world`` to seed ``seed`` with ``obj`` moved alone into ``box``, opened by the scene spec
+    (as ``bench_pickup.py --onto``). Returns the physics motion."""
+    world.reset(seed)
+    spec = copy.deepcopy(world.spec)
+    for o in spec.objects:
+        if o.id == obj:
+            o.on, o.xy, o.under = box, None, None
+    spec.objects = [o for o in spec.objects if o.id == obj or (o.on != box and o.under != obj)]
+    spec.fixtures[box].open = True
+    world.reset(spec)
+    return world.skills["goto"].motion
+
+
 def bench_scene(world, tmp_path, seed: int, slots: dict, obj: str, on: str, pose, steps, powered: bool = True):
     """Reset ``world`` to bench_physics seed ``seed``'s layout with only ``obj`` (on ``on``, at ``pose``,
     where the seed has it), and run the episode's ``steps`` before the one under test (their statuses
@@ -515,15 +529,7 @@ def test_a_drive_that_turns_holds_the_arm_and_leaves_an_open_door_alone(world):
     3 rad on the way, and the OSC's per-step deltas lagged the turn: the hand swung 0.23 m out to the
     side and pushed the door from -1.6 to -0.44 rad, shut enough that the pickup was refused
     (``ReceptacleIsClosed``). The drive now holds the arm's joints once the hand is at its carry pose."""
-    world.reset(1)
-    spec = copy.deepcopy(world.spec)
-    for o in spec.objects:
-        if o.id == "bread":
-            o.on, o.xy, o.under = "microwave", None, None
-    spec.objects = [o for o in spec.objects if o.id == "bread" or (o.on != "microwave" and o.under != "bread")]
-    spec.fixtures["microwave"].open = True
-    world.reset(spec)
-    motion = world.skills["goto"].motion
+    motion = alone_in(world, 1, "bread", "microwave")
     hinge = world.d.joint(world.env.fixtures["microwave"].name_of("door_hinge"))
     q0 = float(hinge.qpos[0])
     lp, _ = motion._ctx(world)["carry"]
@@ -542,6 +548,45 @@ def test_a_drive_that_turns_holds_the_arm_and_leaves_an_open_door_alone(world):
     assert max(swing) < 0.1, max(swing)
     do(world, ("pickup", "bread"))
     assert world.held == "bread"
+
+
+def test_a_spoon_lying_across_the_time_machine_is_taken_by_a_hand_turned_along_it(world):
+    """bench_pickup --onto time_machine seed 3: the spoon lies across the opening, wider along the
+    fingers' line than they open, and from above the hand stopped 0.38 m short under the box's top.
+    A hand turned off the box's inward normal (``grasp.side_yaw``) comes in along it and takes it."""
+    motion = alone_in(world, 3, "spoon", "time_machine")
+    do(world, ("goto", "spoon"))
+    side = motion._side_target(world, "spoon", world.env.movable_body_ids["spoon"])
+    normal, _ = motion._inward(st.fixture_region(world, "time_machine"))
+    assert side is not None and math.degrees(math.acos(min(1.0, float(side[1] @ normal)))) > 4
+    do(world, ("pickup", "spoon"))
+    assert world.held == "spoon" and motion.grasp_kind == "side"
+
+
+def test_a_thing_the_arm_cannot_get_over_the_trash_can_stays_in_the_hand(world):
+    """Table 4 pickup_deliver-000: the base stood 0.8 m from the trash can in its corner, and the hand's
+    straight way over it met the shelf beside it (link 5): it opened 0.48 m short and the bowl fell
+    onto the shelf ("fell beside the trash_can"). Short of the spot (``place.drop_tolerance``), after a
+    joint path too, the hand keeps it: ``TargetOutOfRange``, the bowl still held."""
+    from sim.scene import SceneSpec
+
+    fixtures = {"table": 4, "counter": 15, "shelf": 5, "cabinet": 10, "drawer": 0, "microwave": 9, "fridge": 8}
+    fixtures |= {"sink": 2, "time_machine": 6, "color_changer": 7, "fuse_box": 3, "trash_can": 14, "lamp": 13}
+    objects = {"mug": "fridge", "cup": "time_machine", "bowl": "fridge", "apple": "shelf", "banana": "sink"}
+    objects |= {"milk": "counter", "cereal": "shelf", "tape": "shelf", "spoon": "table"}
+    spec = SceneSpec.from_dict(
+        {
+            "seed": 5000,
+            "powered": True,
+            "fixtures": {name: {"slot": slot} for name, slot in fixtures.items()},
+            "objects": [{"id": name, "on": on} for name, on in objects.items()],
+        }
+    )
+    world.reset(spec)
+    do(world, ("goto", "fridge"), ("open", "fridge"), ("pickup", "bowl"), ("goto", "trash_can"))
+    r = world.execute([("place", "trash_can")])[0]
+    assert r.status == "TargetOutOfRange" and "over the trash_can" in r.message, (r.status, r.message)
+    assert world.held == "bowl"
 
 
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):

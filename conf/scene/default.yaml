@@ -100,6 +100,8 @@ physics:
     side_pitch: 15        # degrees the side grasp's hand points down from level (its forearm clears the board)
     low_pitch: 30         # ... in a box, for a thing lower than twice side_low (a tape, a lemon), taken at half its height
     side_depth: 0.03      # m of a deep object behind the side grip at most (the palm is 4 cm behind it)
+    side_yaw: 35          # degrees: in a box, a thing too wide across the opening for a side grasp (a banana or a
+    side_yaw_step: 5      # spoon lying across) is taken by a hand turned up to this far, the least turn first
     rim_pinch: [bowl, mug]  # rings too wide for the open fingers, in a box: the wall pinched at the rim's
                           # side, where it runs along the approach (the hand in over the rim, then down)
     rim_pitch: [10, 30]   # degrees down for it, at least and at most: the steepest that keeps link 6 rim_headroom
@@ -148,6 +150,7 @@ physics:
     rest_tolerance: 0.06  # m between the resting pose and the chosen spot
     prefer_ahead: 0.7     # m: of the free spots, the one nearest this far in front of the base (not a
                           # far corner the hand then cannot take it from again, nor cramped at the edge)
+    drop_tolerance: 0.05  # m (level) the hand may be from where it lets go over a bin; further, it keeps the thing
     drop_into: [trash_can]  # open bins: let go above the rim (the spot on the floor inside is out of
                           # the arm's reach); a success is the object coming to rest inside
     regrasp_in: [microwave, time_machine]  # a spot inside these: an object held from above is set down on
