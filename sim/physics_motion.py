@@ -2047,6 +2047,8 @@ class PhysicsMotion(Motion):
 
     def can_release(self, world: World, obj: str, pos: np.ndarray) -> bool:
         m, d = world.m, world.d
+        if not self._open_above(world, obj, pos):
+            return False
         off = self._offset(world, obj)
         axis = self._hold_axis(world)
         lift = self.pc(world)["place"]["lift"]
@@ -2072,6 +2074,24 @@ class PhysicsMotion(Motion):
         d.qpos[:] = q0
         mujoco.mj_kinematics(m, d)
         return r.ok(world.arm.tolerance)
+
+    def _open_above(self, world: World, obj: str, pos: np.ndarray) -> bool:
+        """Whether a spot ``pos`` (``obj``'s centre resting there) in a fixture of ``place.open_above``
+        has nothing over the object's footprint up to ``place.open_above_clearance`` over its top:
+        the back of an open drawer's tray is under the drawer's top board (0.7 m ahead of the base,
+        a bottle set down there stood on the board, 0.16 m above the spot: insert_in_device-000)."""
+        pc = self.pc(world)["place"]
+        if self._region_at(world, pos, pc.get("open_above", [])) is None:
+            return True
+        e = st.object_extent(world, obj)
+        body = world.env.movable_body_ids[obj]
+        top = float(pos[2] + e.top)
+        for dx, dy in ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)):
+            start = np.array([pos[0] + dx * e.radius, pos[1] + dy * e.radius, top + 0.005])
+            z = self._surface_z(world, start, True, body)
+            if z is not None and z < top + float(pc["open_above_clearance"]):
+                return False
+        return True
 
     def spot_preference(self, world: World, target: str | None = None) -> np.ndarray | None:
         """In a box of ``place.regrasp_in``, the middle of its floor: only there does the 0.2 m hand

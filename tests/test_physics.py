@@ -589,6 +589,31 @@ def test_a_thing_the_arm_cannot_get_over_the_trash_can_stays_in_the_hand(world):
     assert world.held == "bowl"
 
 
+def test_a_thing_put_in_an_open_drawer_goes_where_nothing_is_over_it(world):
+    """Table 4 insert_in_device-000: the spot nearest ``place.prefer_ahead`` in front of the base is
+    at the back of the open drawer's tray, under the drawer's top board: the bottle stood on the
+    board, 0.16 m above the spot ("on nothing it can rest on"). A spot in a ``place.open_above``
+    fixture needs nothing over the thing, so it goes into the part of the tray pulled out."""
+    from sim.scene import SceneSpec
+
+    fixtures = {"table": 1, "counter": 10, "shelf": 9, "cabinet": 5, "drawer": 4, "microwave": 8, "fridge": 6}
+    fixtures |= {"sink": 15, "time_machine": 0, "color_changer": 7, "fuse_box": 2, "trash_can": 14, "lamp": 13}
+    objects = {"cup": "drawer", "plate": "sink", "bottle": "counter", "apple": "microwave", "banana": "counter"}
+    objects |= {"bread": "cabinet", "can": "cabinet", "milk": "sink", "spoon": "cabinet"}
+    spec = SceneSpec.from_dict(
+        {
+            "seed": 6000,
+            "powered": True,
+            "fixtures": {name: {"slot": slot} for name, slot in fixtures.items()},
+            "objects": [{"id": name, "on": on} for name, on in objects.items()],
+        }
+    )
+    world.reset(spec)
+    do(world, ("goto", "drawer"), ("open", "drawer"), ("goto", "bottle"), ("pickup", "bottle"), ("goto", "drawer"))
+    do(world, ("place", "drawer"))
+    assert st.location_of(world, "bottle") == ("inside", "drawer"), st.location_of(world, "bottle")
+
+
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
     """The side grip of a deep object is moved towards the hand (at most ``side_depth`` of it behind
     the grip); the footed cup is taken across its foot, so that shift closed the fingers 5 cm in front

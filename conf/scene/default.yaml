@@ -150,6 +150,8 @@ physics:
     rest_tolerance: 0.06  # m between the resting pose and the chosen spot
     prefer_ahead: 0.7     # m: of the free spots, the one nearest this far in front of the base (not a
                           # far corner the hand then cannot take it from again, nor cramped at the edge)
+    open_above: [drawer]  # spots in these need nothing over the thing (the tray's back is under the drawer's top)
+    open_above_clearance: 0.3  # m over the thing's top that must be free there
     drop_tolerance: 0.05  # m (level) the hand may be from where it lets go over a bin; further, it keeps the thing
     drop_into: [trash_can]  # open bins: let go above the rim (the spot on the floor inside is out of
                           # the arm's reach); a success is the object coming to rest inside
