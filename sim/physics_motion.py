@@ -1147,7 +1147,8 @@ class PhysicsMotion(Motion):
         lR = hold_R if hold_R is not None else ctx["carry"][1]
         vmax, wmax = float(bc["max_speed"]), float(bc["max_turn"])
         # backs off a contact it stalled on and plans again up to ``base.unstick_tries`` times (none unplanned)
-        steps, stalled, blocked, unstuck = 0, [], False, 0 if plan else int(bc.get("unstick_tries", 1))
+        tries = int(bc.get("unstick_tries", 1))
+        steps, stalled, blocked, unstuck = 0, [], False, 0 if plan else tries
         # once the hand is at the carry pose, its joints are held (joint PD, as ``_track_base``): the
         # OSC tracks it through per-step deltas and lags a turning base (the hand swung 0.23 m out to
         # the side in a 3 rad turn and shut the microwave's door: bench_pickup --onto microwave seed 1)
@@ -1173,11 +1174,7 @@ class PhysicsMotion(Motion):
                     touching = self._touches(world, base)
                     far = math.hypot(pose[0] - x, pose[1] - y) > bc["blocked_tolerance"]
                     blocked = last and touching
-                    away = (
-                        self._away_from_contact(world, base)
-                        if touching and far and unstuck < int(bc.get("unstick_tries", 1))
-                        else None
-                    )
+                    away = self._away_from_contact(world, base) if touching and far and unstuck < tries else None
                     if away is not None:  # caught on a fixture the floor plan let it pass: off it, plan again
                         self._back_off(world, away)
                         again = plan_path(world, world.base_pose(), pose)
@@ -1497,11 +1494,15 @@ class PhysicsMotion(Motion):
     def _entry_along(self, world: World, reg: st.Region, point: np.ndarray, inward: np.ndarray) -> np.ndarray:
         """Where a hand coming in along ``inward`` (level) to ``point`` starts: as :meth:`_in_front` (out
         past the region's open face, at the point's height), on the line in for a turned approach."""
-        normal = self._inward(reg)[0]
-        if float(normal @ inward) > 1.0 - 1e-9:
+        if self._straight_in(reg, inward):
             return self._in_front(world, reg, point)
         out = float(reg.half[0] + self.pc(world)["place"]["entry_out"] - reg.local(point)[0])
-        return point - inward * out / max(float(normal @ inward), 1e-3)
+        return point - inward * out / max(float(self._inward(reg)[0] @ inward), 1e-3)
+
+    @classmethod
+    def _straight_in(cls, reg: st.Region, inward: np.ndarray) -> bool:
+        """Whether ``inward`` is the region's own inward normal (a hand not turned)."""
+        return float(cls._inward(reg)[0] @ inward) > 1.0 - 1e-9
 
     def _in_front(self, world: World, reg: st.Region, point: np.ndarray) -> np.ndarray:
         """``point`` moved out to ``place.entry_out`` in front of the region's open face, at its height."""
@@ -1773,7 +1774,7 @@ class PhysicsMotion(Motion):
         region's own inward normal that is the grip point's ``side_room`` to the panels."""
         gc = self.pc(world)["grasp"]
         room = float(gc["side_room"])
-        if float(self._inward(reg)[0] @ inward) > 1.0 - 1e-9:
+        if self._straight_in(reg, inward):
             return reg.half[1] - abs(float(reg.local(point)[1])) >= room
         depth = 2 * float(reg.half[0]) + float(gc["side_pre"])
         for t in np.arange(0.0, depth + 1e-9, 0.02):
@@ -1802,9 +1803,9 @@ class PhysicsMotion(Motion):
         sides = []
         for s in (1.0, -1.0):
             q = np.array([*(p + s * u * wall)[:2], z])
-            across = float(reg.local(q)[1])
-            if reg.half[1] - abs(across) < gc["side_room"]:
+            if not self._side_clear(world, reg, q, inward, u):
                 continue  # the open hand (0.2 m across) would meet the side panel
+            across = float(reg.local(q)[1])
             if h is not None and float(s * u @ h) > 0.5 * float(np.linalg.norm(h[:2])):
                 continue  # the handle is on that side: the outer finger would close on it
             sides.append((abs(across - arm), s, q))

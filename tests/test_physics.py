@@ -94,6 +94,20 @@ def alone_in(world, seed: int, obj: str, box: str):
     return world.skills["goto"].motion
 
 
+def mission_scene(seed: int, fixtures: dict[str, int], objects: dict[str, str]):
+    """The scene of a Table 4 mission of the suite: fixtures in their slots, objects on their supports, powered."""
+    from sim.scene import SceneSpec
+
+    return SceneSpec.from_dict(
+        {
+            "seed": seed,
+            "powered": True,
+            "fixtures": {name: {"slot": slot} for name, slot in fixtures.items()},
+            "objects": [{"id": name, "on": on} for name, on in objects.items()],
+        }
+    )
+
+
 def bench_scene(world, tmp_path, seed: int, slots: dict, obj: str, on: str, pose, steps, powered: bool = True):
     """Reset ``world`` to bench_physics seed ``seed``'s layout with only ``obj`` (on ``on``, at ``pose``,
     where the seed has it), and run the episode's ``steps`` before the one under test (their statuses
@@ -568,21 +582,11 @@ def test_a_thing_the_arm_cannot_get_over_the_trash_can_stays_in_the_hand(world):
     straight way over it met the shelf beside it (link 5): it opened 0.48 m short and the bowl fell
     onto the shelf ("fell beside the trash_can"). Short of the spot (``place.drop_tolerance``), after a
     joint path too, the hand keeps it: ``TargetOutOfRange``, the bowl still held."""
-    from sim.scene import SceneSpec
-
     fixtures = {"table": 4, "counter": 15, "shelf": 5, "cabinet": 10, "drawer": 0, "microwave": 9, "fridge": 8}
     fixtures |= {"sink": 2, "time_machine": 6, "color_changer": 7, "fuse_box": 3, "trash_can": 14, "lamp": 13}
     objects = {"mug": "fridge", "cup": "time_machine", "bowl": "fridge", "apple": "shelf", "banana": "sink"}
     objects |= {"milk": "counter", "cereal": "shelf", "tape": "shelf", "spoon": "table"}
-    spec = SceneSpec.from_dict(
-        {
-            "seed": 5000,
-            "powered": True,
-            "fixtures": {name: {"slot": slot} for name, slot in fixtures.items()},
-            "objects": [{"id": name, "on": on} for name, on in objects.items()],
-        }
-    )
-    world.reset(spec)
+    world.reset(mission_scene(5000, fixtures, objects))
     do(world, ("goto", "fridge"), ("open", "fridge"), ("pickup", "bowl"), ("goto", "trash_can"))
     r = world.execute([("place", "trash_can")])[0]
     assert r.status == "TargetOutOfRange" and "over the trash_can" in r.message, (r.status, r.message)
@@ -594,21 +598,11 @@ def test_a_thing_put_in_an_open_drawer_goes_where_nothing_is_over_it(world):
     at the back of the open drawer's tray, under the drawer's top board: the bottle stood on the
     board, 0.16 m above the spot ("on nothing it can rest on"). A spot in a ``place.open_above``
     fixture needs nothing over the thing, so it goes into the part of the tray pulled out."""
-    from sim.scene import SceneSpec
-
     fixtures = {"table": 1, "counter": 10, "shelf": 9, "cabinet": 5, "drawer": 4, "microwave": 8, "fridge": 6}
     fixtures |= {"sink": 15, "time_machine": 0, "color_changer": 7, "fuse_box": 2, "trash_can": 14, "lamp": 13}
     objects = {"cup": "drawer", "plate": "sink", "bottle": "counter", "apple": "microwave", "banana": "counter"}
     objects |= {"bread": "cabinet", "can": "cabinet", "milk": "sink", "spoon": "cabinet"}
-    spec = SceneSpec.from_dict(
-        {
-            "seed": 6000,
-            "powered": True,
-            "fixtures": {name: {"slot": slot} for name, slot in fixtures.items()},
-            "objects": [{"id": name, "on": on} for name, on in objects.items()],
-        }
-    )
-    world.reset(spec)
+    world.reset(mission_scene(6000, fixtures, objects))
     do(world, ("goto", "drawer"), ("open", "drawer"), ("goto", "bottle"), ("pickup", "bottle"), ("goto", "drawer"))
     do(world, ("place", "drawer"))
     assert st.location_of(world, "bottle") == ("inside", "drawer"), st.location_of(world, "bottle")
