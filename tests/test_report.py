@@ -267,12 +267,12 @@ def test_gate_passes_on_equal_and_within_tolerance_and_fails_beyond(tol):
     assert compare(ref, dict(ref), tol).passed
     within = {"predictor.compound.full_sequence.paired_acc": 0.87, "exploration.doors.commonsense.median_ged": 1.0}
     assert compare(ref, within, tol).passed
-    beyond = {"predictor.compound.full_sequence.paired_acc": 0.80, "exploration.doors.commonsense.median_ged": 2.0}
+    beyond = {"predictor.compound.full_sequence.paired_acc": 0.78, "exploration.doors.commonsense.median_ged": 2.0}
     result = compare(ref, beyond, tol, "ref.json")
     assert not result.passed and [r.metric for r in result.failures] == sorted(ref)  # GED: a rise is a drop
     table = result.markdown()
     assert "| metric | reference | now | drop | tolerance | status |" in table
-    assert "| predictor.compound.full_sequence.paired_acc | 0.9000 | 0.8000 | 0.1000 | 0.0500 | regressed |" in table
+    assert "| predictor.compound.full_sequence.paired_acc | 0.9000 | 0.7800 | 0.1200 | 0.1000 | regressed |" in table
     assert compare(ref, {**ref, "predictor.compound.full_sequence.paired_acc": 0.99}, tol).passed  # a rise is fine
 
 
@@ -297,10 +297,10 @@ def test_gate_on_the_command_line_and_update_reference(built_report, stage_outpu
     assert res.returncode == 0, res.stderr[-2000:]
     assert "Gate passed" in res.stdout
 
-    worse = _reference(tmp_path / "worse.json", {key: now[key] + 0.10, "vision.maskrcnn.arena_mAP": 0.5})
+    worse = _reference(tmp_path / "worse.json", {key: now[key] + 0.15, "vision.maskrcnn.arena_mAP": 0.5})
     res = run_cli(_report_args(stage_outputs, tmp_path / "r2", "gate=true", f"reference_file={worse}"), tmp_path, env)
     assert res.returncode == 1
-    assert f"| {key} | " in res.stdout and "| 0.1000 | 0.0500 | regressed |" in res.stdout
+    assert f"| {key} | " in res.stdout and "| 0.1500 | 0.1000 | regressed |" in res.stdout
     assert "| vision.maskrcnn.arena_mAP | 0.5000 | missing |" in res.stdout
     assert "Gate FAILED: 2 of 2" in (tmp_path / "r2" / "report.md").read_text()  # the report is still written
 

@@ -4,9 +4,22 @@
 # metric name) that matches decides; `default` covers the rest.
 default: 0.02
 tolerances:
-  "predictor.heldout.*": 0.06        # held-out wording: the noisiest split at CI scale
-  "predictor.*": 0.05                # 300 examples per split (unsure has 150); float order can differ across CPUs,
-                                     # and a fresh CI-scale run was never compared with the reference on a second machine
+  # predictor: one CI-scale training run (6000 examples, 4 epochs) against the reference run. Another
+  # CPU (another float order) is another training run, and the per-split scores of such runs spread
+  # widely (the unsure split: 0.75-0.99 over five runs; 150 examples of which training saw ~140).
+  # Measured with `python benchmarks/predictor_seed_spread.py` (seeds 0-4, docs/BENCHMARKS.md):
+  # each tolerance is the largest drop below the reference seen + one sd, rounded up. The pooled
+  # `augmented` score (every split together) moves least and is held tightest.
+  "predictor.augmented.*": 0.04
+  "predictor.unsure.full_sequence.*": 0.20
+  "predictor.unsure.*": 0.10
+  "predictor.combinations.full_sequence.*": 0.13
+  "predictor.combinations.*": 0.07
+  "predictor.heldout.full_sequence.*": 0.13
+  "predictor.heldout.*": 0.06
+  "predictor.compound.full_sequence.*": 0.10
+  "predictor.complex.full_sequence.*": 0.08
+  "predictor.*": 0.05                # navigation, none, and the parallel scores of compound, complex
   "baselines.*": 0.005               # rule and nearest-neighbour code: deterministic
   "qualitative.*": 0.17              # two of the twelve tricky instructions
   "vision.oracle.*": 0.005           # ground truth as predictions: an exact bound
