@@ -2021,9 +2021,25 @@ class PhysicsMotion(Motion):
         return self._hold_R(world)[:, 2] if self._level_hold(world) else DOWN
 
     def _entry(self, world: World, pos: np.ndarray) -> np.ndarray | None:
-        """For a spot inside a container: the grip point in front of its opening at the spot's height."""
+        """For a spot inside a container opening at the front: the grip point in front of its opening at
+        the spot's height (None for one of ``place.from_above``: a drawer's tray is gone into over its
+        rim; through its front wall, the held lemon pushed the tray shut, insert_in_device-023)."""
         found = self._region_at(world, pos, st.CONTAINERS)
-        return None if found is None else self._in_front(world, found[1], pos)
+        if found is None or found[0] in self.pc(world)["place"].get("from_above", []):
+            return None
+        return self._in_front(world, found[1], pos)
+
+    def _over_rim(self, world: World, obj: str, pos: np.ndarray, off: np.ndarray) -> float:
+        """For a spot in a container of ``place.from_above``: the least grip height at which ``obj``
+        (held ``off`` from the grip, resting centre ``pos``) clears the container's rim by
+        ``place.rim_clearance``; elsewhere -inf."""
+        pc = self.pc(world)["place"]
+        found = self._region_at(world, pos, pc.get("from_above", []))
+        if found is None:
+            return -math.inf
+        reg = found[1]
+        rim = max(float(reg.to_world(np.array([sx, sy, 1.0]) * reg.half)[2]) for sx in (-1, 1) for sy in (-1, 1))
+        return rim + float(pc["rim_clearance"]) - float(off[2]) - st.object_extent(world, obj).bottom
 
     @staticmethod
     def _region_at(world: World, pos: np.ndarray, names) -> tuple[str, st.Region] | None:
@@ -2080,7 +2096,8 @@ class PhysicsMotion(Motion):
         """Whether a spot ``pos`` (``obj``'s centre resting there) in a fixture of ``place.open_above``
         has nothing over the object's footprint up to ``place.open_above_clearance`` over its top:
         the back of an open drawer's tray is under the drawer's top board (0.7 m ahead of the base,
-        a bottle set down there stood on the board, 0.16 m above the spot: insert_in_device-000)."""
+        a bottle set down there stood on the board, 0.16 m above the spot: insert_in_device-000), and a
+        hand pointing down, its grip where it lets the thing go, is clear there (``_hand_clear``)."""
         pc = self.pc(world)["place"]
         if self._region_at(world, pos, pc.get("open_above", [])) is None:
             return True
@@ -2092,7 +2109,32 @@ class PhysicsMotion(Motion):
             z = self._surface_z(world, start, True, body)
             if z is not None and z < top + float(pc["open_above_clearance"]):
                 return False
-        return True
+        return self._level_hold(world) or self._hand_turn(world, obj, pos) is not None
+
+    def _hand_turn(self, world: World, obj: str, pos: np.ndarray) -> float | None:
+        """For a hand pointing down letting ``obj`` go at ``pos``: of no turn and a quarter turn either
+        way about the vertical (as ``_set_down``'s ``turn``), the first whose hand is clear of what is
+        around (``_hand_clear``, and no fixture box over the hand's whole volume, points 1 cm apart:
+        the tray's 2 cm walls fall between its rays); None: none is. A lemon let go 0.1 m from the
+        drawer tray's side wall: the palm came down on the wall 8 cm above the spot."""
+        gc = self.pc(world)["grasp"]
+        body = world.env.movable_body_ids[obj]
+        u0 = self._hold_R(world)[:, 0].copy()
+        u0[2] = 0.0
+        u0 /= max(float(np.linalg.norm(u0)), 1e-9)
+        along, across = np.linspace(-1.0, 1.0, 21) * gc["hand_half"], np.linspace(-1.0, 1.0, 9) * 0.04
+        heights = np.linspace(gc["hand_clearance"], gc["hand_height"], 8)
+        grid = np.array([(a, b, h) for a in along for b in across for h in heights])
+        for turn in (0.0, math.pi / 2, -math.pi / 2):
+            u = _rz(turn) @ u0
+            v = np.cross(np.array([0.0, 0.0, 1.0]), u)
+            grip = pos - _rz(turn) @ self._offset(world, obj)
+            if not self._hand_clear(world, grip, u, body):
+                continue
+            pts = grip + grid[:, :1] * u + grid[:, 1:2] * v + grid[:, 2:] * np.array([0.0, 0.0, 1.0])
+            if not self._in_fixture_box(world, pts):
+                return turn
+        return None
 
     def spot_preference(self, world: World, target: str | None = None) -> np.ndarray | None:
         """In a box of ``place.regrasp_in``, the middle of its floor: only there does the 0.2 m hand
@@ -2120,7 +2162,11 @@ class PhysicsMotion(Motion):
         regrasp = self._regrasp_into(world, pos)
         if regrasp is not None:
             self._regrasp_level(world, obj, pos, *regrasp)
-        self._set_down(world, obj, pos, self._entry(world, pos))
+        turn = 0.0
+        if regrasp is None and not self._level_hold(world):
+            if self._region_at(world, pos, self.pc(world)["place"].get("open_above", [])) is not None:
+                turn = self._hand_turn(world, obj, pos) or 0.0
+        self._set_down(world, obj, pos, self._entry(world, pos), turn=turn)
         missed = self.missed_spot(world, obj, pos)
         if missed is not None:
             raise Failure("TargetInaccessible", missed)
@@ -2174,7 +2220,9 @@ class PhysicsMotion(Motion):
             self.move_grip(world, e, R, torso=torso)
             self.move_grip(world, above, R, torso=torso, speed=pc["speed"])
         else:
-            self.move_grip(world, above + np.array([0.0, 0.0, pc["clearance"]]), R, torso=torso, roll=roll)
+            over = above + np.array([0.0, 0.0, pc["clearance"]])
+            over[2] = max(over[2], self._over_rim(world, obj, pos, off))
+            self.move_grip(world, over, R, torso=torso, roll=roll)
             self.move_grip(world, above, R, torso=torso, speed=pc["speed"])
         self._still_held(world, f"the {obj} was lost on the way to the spot")
         self.move_grip(
@@ -2200,7 +2248,8 @@ class PhysicsMotion(Motion):
                 axis[2] = 0.0
                 g = g - axis / max(float(np.linalg.norm(axis)), 1e-9) * pc["side_back"]
                 self.move_grip(world, g, R, torso=torso)
-            self.move_grip(world, g + np.array([0.0, 0.0, pc["retract"]]), R, torso=torso)
+            up = max(float(pc["retract"]), self._over_rim(world, obj, pos, off) - float(g[2]))
+            self.move_grip(world, g + np.array([0.0, 0.0, up]), R, torso=torso)
         if out is not None:
             self.move_grip(world, self._grip_pose(world)[0] + out, R, torso=torso)
         self.go_carry(world, home)

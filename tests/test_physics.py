@@ -597,15 +597,42 @@ def test_a_thing_put_in_an_open_drawer_goes_where_nothing_is_over_it(world):
     """Table 4 insert_in_device-000: the spot nearest ``place.prefer_ahead`` in front of the base is
     at the back of the open drawer's tray, under the drawer's top board: the bottle stood on the
     board, 0.16 m above the spot ("on nothing it can rest on"). A spot in a ``place.open_above``
-    fixture needs nothing over the thing, so it goes into the part of the tray pulled out."""
+    fixture needs nothing over the thing, so it goes into the part of the tray pulled out.
+
+    It goes in over the tray's rim (``place.from_above``): in at the spot's height from the front,
+    the held thing met the tray's front wall and pushed the free tray shut (insert_in_device-023:
+    0.26 m of its 0.32 m travel, the lemon fell on the floor)."""
     fixtures = {"table": 1, "counter": 10, "shelf": 9, "cabinet": 5, "drawer": 4, "microwave": 8, "fridge": 6}
     fixtures |= {"sink": 15, "time_machine": 0, "color_changer": 7, "fuse_box": 2, "trash_can": 14, "lamp": 13}
     objects = {"cup": "drawer", "plate": "sink", "bottle": "counter", "apple": "microwave", "banana": "counter"}
     objects |= {"bread": "cabinet", "can": "cabinet", "milk": "sink", "spoon": "cabinet"}
     world.reset(mission_scene(6000, fixtures, objects))
     do(world, ("goto", "drawer"), ("open", "drawer"), ("goto", "bottle"), ("pickup", "bottle"), ("goto", "drawer"))
+    slide = world.d.joint(world.env.fixtures["drawer"].name_of("tray_slide"))
+    opened = float(slide.qpos[0])
     do(world, ("place", "drawer"))
     assert st.location_of(world, "bottle") == ("inside", "drawer"), st.location_of(world, "bottle")
+    assert opened - float(slide.qpos[0]) < 0.05, (opened, float(slide.qpos[0]))  # the tray stayed out
+
+
+def test_a_thing_put_in_a_drawer_goes_in_over_the_rim_where_the_hand_clears_the_walls(world):
+    """Table 4 insert_in_device-023: the way into a container went in at the spot's height from in
+    front of it; into the drawer that is through the tray's front wall, and the held lemon pushed the
+    free tray shut (0.30 -> 0.01 m open) and fell to the floor. It goes in over the rim
+    (``place.from_above``); then the palm came down on the tray's side wall 8 cm above a spot 0.1 m
+    from it (a plate fills the middle of the tray), so a spot is only taken where the hand, turned a
+    quarter if need be, is clear of the walls (``_hand_turn``)."""
+    fixtures = {"table": 6, "counter": 9, "shelf": 14, "cabinet": 3, "drawer": 1, "microwave": 5, "fridge": 7}
+    fixtures |= {"sink": 11, "time_machine": 2, "color_changer": 4, "fuse_box": 0, "trash_can": 10, "lamp": 8}
+    objects = {"cup": "shelf", "cup_2": "counter", "bowl": "shelf", "plate": "drawer", "apple": "shelf"}
+    objects |= {"lemon": "counter", "milk": "time_machine", "cereal": "fridge", "tape": "drawer"}
+    world.reset(mission_scene(6023, fixtures, objects))
+    do(world, ("goto", "drawer"), ("open", "drawer"), ("goto", "lemon"), ("pickup", "lemon"), ("goto", "drawer"))
+    slide = world.d.joint(world.env.fixtures["drawer"].name_of("tray_slide"))
+    opened = float(slide.qpos[0])
+    do(world, ("place", "drawer"))
+    assert st.location_of(world, "lemon") == ("inside", "drawer"), st.location_of(world, "lemon")
+    assert opened - float(slide.qpos[0]) < 0.05, (opened, float(slide.qpos[0]))
 
 
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):

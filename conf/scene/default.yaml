@@ -151,6 +151,9 @@ physics:
     prefer_ahead: 0.7     # m: of the free spots, the one nearest this far in front of the base (not a
                           # far corner the hand then cannot take it from again, nor cramped at the edge)
     open_above: [drawer]  # spots in these need nothing over the thing (the tray's back is under the drawer's top)
+    from_above: [drawer]  # containers open at the top: in and out over the rim, not through the front (in
+                          # at the spot's height, the lemon pushed the free tray shut: insert_in_device-023)
+    rim_clearance: 0.04   # m between the rim of such a container and the held thing's bottom on the way over it
     open_above_clearance: 0.3  # m over the thing's top that must be free there
     drop_tolerance: 0.05  # m (level) the hand may be from where it lets go over a bin; further, it keeps the thing
     drop_into: [trash_can]  # open bins: let go above the rim (the spot on the floor inside is out of
