@@ -2211,6 +2211,7 @@ class PhysicsMotion(Motion):
         R = _rz(turn) @ self._hold_R(world)
         goal = pos - off
         above = goal + np.array([0.0, 0.0, pc["lift"]])
+        rim = self._over_rim(world, obj, pos, off)  # -inf but over a from_above container's rim
         roll, torso, q_arm, _ = self._plan(world, above, self._hold_axis(world), f"the spot for {obj}")
         self._posture(world, q_arm)
         body = world.env.movable_body_ids[obj]
@@ -2221,7 +2222,7 @@ class PhysicsMotion(Motion):
             self.move_grip(world, above, R, torso=torso, speed=pc["speed"])
         else:
             over = above + np.array([0.0, 0.0, pc["clearance"]])
-            over[2] = max(over[2], self._over_rim(world, obj, pos, off))
+            over[2] = max(over[2], rim)
             self.move_grip(world, over, R, torso=torso, roll=roll)
             self.move_grip(world, above, R, torso=torso, speed=pc["speed"])
         self._still_held(world, f"the {obj} was lost on the way to the spot")
@@ -2248,7 +2249,7 @@ class PhysicsMotion(Motion):
                 axis[2] = 0.0
                 g = g - axis / max(float(np.linalg.norm(axis)), 1e-9) * pc["side_back"]
                 self.move_grip(world, g, R, torso=torso)
-            up = max(float(pc["retract"]), self._over_rim(world, obj, pos, off) - float(g[2]))
+            up = max(float(pc["retract"]), rim - float(g[2]))
             self.move_grip(world, g + np.array([0.0, 0.0, up]), R, torso=torso)
         if out is not None:
             self.move_grip(world, self._grip_pose(world)[0] + out, R, torso=torso)

@@ -108,6 +108,17 @@ def mission_scene(seed: int, fixtures: dict[str, int], objects: dict[str, str]):
     )
 
 
+def put_in_open_drawer(world, obj: str) -> None:
+    """Open the drawer, take ``obj`` and place it in the drawer: it must end inside, the tray still out
+    (within 5 cm of how far it was open)."""
+    do(world, ("goto", "drawer"), ("open", "drawer"), ("goto", obj), ("pickup", obj), ("goto", "drawer"))
+    slide = world.d.joint(world.env.fixtures["drawer"].name_of("tray_slide"))
+    opened = float(slide.qpos[0])
+    do(world, ("place", "drawer"))
+    assert st.location_of(world, obj) == ("inside", "drawer"), st.location_of(world, obj)
+    assert opened - float(slide.qpos[0]) < 0.05, (opened, float(slide.qpos[0]))  # the tray stayed out
+
+
 def bench_scene(world, tmp_path, seed: int, slots: dict, obj: str, on: str, pose, steps, powered: bool = True):
     """Reset ``world`` to bench_physics seed ``seed``'s layout with only ``obj`` (on ``on``, at ``pose``,
     where the seed has it), and run the episode's ``steps`` before the one under test (their statuses
@@ -607,12 +618,7 @@ def test_a_thing_put_in_an_open_drawer_goes_where_nothing_is_over_it(world):
     objects = {"cup": "drawer", "plate": "sink", "bottle": "counter", "apple": "microwave", "banana": "counter"}
     objects |= {"bread": "cabinet", "can": "cabinet", "milk": "sink", "spoon": "cabinet"}
     world.reset(mission_scene(6000, fixtures, objects))
-    do(world, ("goto", "drawer"), ("open", "drawer"), ("goto", "bottle"), ("pickup", "bottle"), ("goto", "drawer"))
-    slide = world.d.joint(world.env.fixtures["drawer"].name_of("tray_slide"))
-    opened = float(slide.qpos[0])
-    do(world, ("place", "drawer"))
-    assert st.location_of(world, "bottle") == ("inside", "drawer"), st.location_of(world, "bottle")
-    assert opened - float(slide.qpos[0]) < 0.05, (opened, float(slide.qpos[0]))  # the tray stayed out
+    put_in_open_drawer(world, "bottle")
 
 
 def test_a_thing_put_in_a_drawer_goes_in_over_the_rim_where_the_hand_clears_the_walls(world):
@@ -627,12 +633,7 @@ def test_a_thing_put_in_a_drawer_goes_in_over_the_rim_where_the_hand_clears_the_
     objects = {"cup": "shelf", "cup_2": "counter", "bowl": "shelf", "plate": "drawer", "apple": "shelf"}
     objects |= {"lemon": "counter", "milk": "time_machine", "cereal": "fridge", "tape": "drawer"}
     world.reset(mission_scene(6023, fixtures, objects))
-    do(world, ("goto", "drawer"), ("open", "drawer"), ("goto", "lemon"), ("pickup", "lemon"), ("goto", "drawer"))
-    slide = world.d.joint(world.env.fixtures["drawer"].name_of("tray_slide"))
-    opened = float(slide.qpos[0])
-    do(world, ("place", "drawer"))
-    assert st.location_of(world, "lemon") == ("inside", "drawer"), st.location_of(world, "lemon")
-    assert opened - float(slide.qpos[0]) < 0.05, (opened, float(slide.qpos[0]))
+    put_in_open_drawer(world, "lemon")
 
 
 def test_a_side_grasp_closes_across_the_cups_foot_at_its_centre(world):
