@@ -1735,7 +1735,19 @@ class PhysicsMotion(Motion):
             return None
         if not self._side_clear(world, reg, point, inward, u):
             return None  # the open hand (0.2 m across) would meet the side panel
+        # in a box, a grip less than ``grasp.box_low`` over its floor: the forearm of a hand
+        # ``grasp.side_pitch`` down hung onto the box's floor at its front edge and stopped the hand 3 cm
+        # short of a bottle or a can in the time machine, the pads closing in front of it (Table 4
+        # repair_deliver-015, -001, -023, -029); pointing ``grasp.box_pitch`` down, it clears. Less than
+        # ``grasp.box_top`` under its top (a cup's or a footed cup's bowl, 0.12 m), the wrist of a hand
+        # that far down met the top in the probe lift (link 6, 2 cm up): ``grasp.box_top_pitch``
         pitch = None
+        if boxed:
+            floor, top = float(reg.centre[2] - reg.half[2]), float(reg.centre[2] + reg.half[2])
+            if point[2] - floor < float(gc["box_low"]):
+                pitch = float(gc["box_pitch"])
+            elif top - point[2] < float(gc["box_top"]):
+                pitch = float(gc["box_top_pitch"])
         pts = self._corners(world, obj)
         bottom, height = float(pts[:, 2].min()), float(np.ptp(pts[:, 2]))
         if boxed and height < 2 * gc["side_low"]:

@@ -478,6 +478,24 @@ def test_a_cup_in_the_time_machine_is_taken_from_the_side(world, tmp_path):
     assert world.held == "cup" and abs(R[2, 2]) < 0.5  # the hand level, not pointing down
 
 
+def test_a_bottle_low_in_the_time_machine_is_taken_by_a_hand_pointing_further_down(world):
+    """Table 4 repair_deliver-015 (also -001, -023, -029: a can or a bottle in the time machine): the
+    side grip 5 cm over the box's floor, the hand ``grasp.side_pitch`` down had its forearm (link 5) on
+    the floor's front edge, stopped 3 cm short, and the pads closed in front of the bottle. A grip that
+    low in a box points ``grasp.box_pitch`` down; the bottle comes out and onto the counter."""
+    fixtures = {"table": 15, "counter": 10, "shelf": 12, "cabinet": 7, "drawer": 5, "microwave": 4, "fridge": 1}
+    fixtures |= {"sink": 9, "time_machine": 2, "color_changer": 0, "fuse_box": 3, "trash_can": 8, "lamp": 11}
+    world.reset(mission_scene(10015, fixtures, {"bottle": "time_machine", "bowl": "counter"}))
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "time_machine"), ("open", "time_machine"))
+    side = motion._side_target(world, "bottle", world.env.movable_body_ids["bottle"])
+    assert side is not None and side[4] == world.cfg["physics"]["grasp"]["box_pitch"]
+    do(world, ("pickup", "bottle"))
+    assert world.held == "bottle" and motion.grasp_kind == "side"
+    do(world, ("goto", "counter"), ("place", "counter"))
+    assert world.held is None and ("on", "bottle", "counter") in world.predicates()
+
+
 def test_a_tape_in_the_microwave_is_taken_out_from_the_side_at_half_its_height(world, tmp_path):
     """Table 4 heat_deliver-011, color_deliver-002: a tape is a ring, so it was taken from above, and
     under the microwave's top the hand stopped 0.26-0.30 m short of it (also of the tape it had just

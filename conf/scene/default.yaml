@@ -98,6 +98,10 @@ physics:
     side_high: 0.05       # half-thickness over the board) and at most
     side_min_lift: 0.012  # m the hand must rise in the side grasp's probe lift (the object then follows it)
     side_pitch: 15        # degrees the side grasp's hand points down from level (its forearm clears the board)
+    box_pitch: 25         # ... in a box (place.regrasp_in), for a grip less than box_low over its floor: the
+    box_low: 0.07         # forearm clears the box's floor at its front edge (m)
+    box_top_pitch: 5      # ... for a grip less than box_top under the box's top: the wrist clears the top
+    box_top: 0.14         # in the probe lift (m)
     low_pitch: 30         # ... in a box, for a thing lower than twice side_low (a tape, a lemon), taken at half its height
     side_depth: 0.03      # m of a deep object behind the side grip at most (the palm is 4 cm behind it)
     side_yaw: 35          # degrees: in a box, a thing too wide across the opening for a side grasp (a banana or a
