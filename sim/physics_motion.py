@@ -1727,10 +1727,11 @@ class PhysicsMotion(Motion):
             point = self._rim_point(world, obj, inward, u, reg)
             if point is not None:
                 return point, inward, u, reg, self._rim_pitch(world, point, ceiling), float(gc["rim_hover"])
+        turned = False
         if point is None and boxed and not ring:
             yawed = self._yawed_side(world, obj, inward, reg)
             if yawed is not None:
-                point, inward, u = yawed
+                (point, inward, u), turned = yawed, True
         if point is None:
             return None
         if not self._side_clear(world, reg, point, inward, u):
@@ -1753,10 +1754,14 @@ class PhysicsMotion(Motion):
         if boxed and height < 2 * gc["side_low"]:
             # in a box, lower than the pads go over its floor with the hand pointing ``grasp.side_pitch``
             # down (a tape: they closed over its top edge; a lemon, 4 cm high: above its equator, and it
-            # slipped): pointing ``grasp.low_pitch`` down, the palm clears the floor with the pads at
-            # half its height
+            # slipped): pointing ``grasp.low_pitch`` down (per box), the palm clears the floor with the
+            # pads at half its height. In the time machine's taller cavity (0.26 m, the microwave's 0.22)
+            # a lemon still slipped at 30 degrees, 4 of 4 Table 4 scenes (link 5 on the floor's front
+            # edge): 40 took all 11 lemons and tapes there; in the microwave 40 put the wrist on its top.
+            # A hand turned along a spoon lying across (``_yawed_side``) lost it at 35 and 40: ``turned``
+            low = gc["low_pitch"]
             point = np.array([point[0], point[1], bottom + 0.5 * height])
-            pitch = float(gc["low_pitch"])
+            pitch = float(low["turned"] if turned else low.get(loc[1], gc["side_pitch"]))
         return point, inward, u, reg, pitch, 0.0
 
     def _yawed_side(

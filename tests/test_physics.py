@@ -496,6 +496,25 @@ def test_a_bottle_low_in_the_time_machine_is_taken_by_a_hand_pointing_further_do
     assert world.held is None and ("on", "bottle", "counter") in world.predicates()
 
 
+def test_a_lemon_in_the_time_machine_is_taken_by_a_hand_pointing_that_boxs_low_pitch_down(world):
+    """Table 4 pickup_deliver-002 (also find_hidden-008, pickup_deliver-010, toggle_device-023): a lemon
+    is lower than twice ``grasp.side_low``, taken at half its height with the hand pointing
+    ``grasp.low_pitch`` down; at the microwave's 30 degrees the forearm met the time machine's floor at
+    its front edge and the lemon slipped from the pads. The time machine's own 40 take it; it goes
+    onto the counter."""
+    fixtures = {"table": 8, "counter": 3, "shelf": 12, "cabinet": 2, "drawer": 6, "microwave": 13, "fridge": 11}
+    fixtures |= {"sink": 1, "time_machine": 5, "color_changer": 7, "fuse_box": 9, "trash_can": 4, "lamp": 14}
+    world.reset(mission_scene(5002, fixtures, {"lemon": "time_machine", "banana": "counter"}))
+    motion = world.skills["goto"].motion
+    do(world, ("goto", "time_machine"), ("open", "time_machine"))
+    side = motion._side_target(world, "lemon", world.env.movable_body_ids["lemon"])
+    assert side is not None and side[4] == world.cfg["physics"]["grasp"]["low_pitch"]["time_machine"]
+    do(world, ("pickup", "lemon"))
+    assert world.held == "lemon" and motion.grasp_kind == "side"
+    do(world, ("goto", "counter"), ("place", "counter"))
+    assert world.held is None and ("on", "lemon", "counter") in world.predicates()
+
+
 def test_a_tape_in_the_microwave_is_taken_out_from_the_side_at_half_its_height(world, tmp_path):
     """Table 4 heat_deliver-011, color_deliver-002: a tape is a ring, so it was taken from above, and
     under the microwave's top the hand stopped 0.26-0.30 m short of it (also of the tape it had just

@@ -102,7 +102,8 @@ physics:
     box_low: 0.07         # forearm clears the box's floor at its front edge (m)
     box_top_pitch: 5      # ... for a grip less than box_top under the box's top: the wrist clears the top
     box_top: 0.14         # in the probe lift (m)
-    low_pitch: 30         # ... in a box, for a thing lower than twice side_low (a tape, a lemon), taken at half its height
+    low_pitch: {microwave: 30, time_machine: 40, turned: 30}  # ... per box, for a thing lower than twice
+                          # side_low (a tape, a lemon), taken at half its height; turned: by a hand turned along it
     side_depth: 0.03      # m of a deep object behind the side grip at most (the palm is 4 cm behind it)
     side_yaw: 35          # degrees: in a box, a thing too wide across the opening for a side grasp (a banana or a
     side_yaw_step: 5      # spoon lying across) is taken by a hand turned up to this far, the least turn first
