@@ -1744,8 +1744,8 @@ class PhysicsMotion(Motion):
         # that far down met the top in the probe lift (link 6, 2 cm up): ``grasp.box_top_pitch``
         pitch = None
         if boxed:
-            floor, top = float(reg.centre[2] - reg.half[2]), float(reg.centre[2] + reg.half[2])
-            if point[2] - floor < float(gc["box_low"]):
+            top = float(reg.centre[2] + reg.half[2])
+            if point[2] - reg.bottom_z < float(gc["box_low"]):
                 pitch = float(gc["box_pitch"])
             elif top - point[2] < float(gc["box_top"]):
                 pitch = float(gc["box_top_pitch"])

@@ -119,6 +119,19 @@ def put_in_open_drawer(world, obj: str) -> None:
     assert opened - float(slide.qpos[0]) < 0.05, (opened, float(slide.qpos[0]))  # the tray stayed out
 
 
+def side_out_onto_the_counter(world, box: str, obj: str, pitch: float) -> None:
+    """Open ``box``; its side grasp of ``obj`` must point ``pitch`` degrees down; take it out from the
+    side and put it on the counter."""
+    motion = world.skills["goto"].motion
+    do(world, ("goto", box), ("open", box))
+    side = motion._side_target(world, obj, world.env.movable_body_ids[obj])
+    assert side is not None and side[4] == pitch, side
+    do(world, ("pickup", obj))
+    assert world.held == obj and motion.grasp_kind == "side"
+    do(world, ("goto", "counter"), ("place", "counter"))
+    assert world.held is None and ("on", obj, "counter") in world.predicates()
+
+
 def bench_scene(world, tmp_path, seed: int, slots: dict, obj: str, on: str, pose, steps, powered: bool = True):
     """Reset ``world`` to bench_physics seed ``seed``'s layout with only ``obj`` (on ``on``, at ``pose``,
     where the seed has it), and run the episode's ``steps`` before the one under test (their statuses
@@ -486,14 +499,7 @@ def test_a_bottle_low_in_the_time_machine_is_taken_by_a_hand_pointing_further_do
     fixtures = {"table": 15, "counter": 10, "shelf": 12, "cabinet": 7, "drawer": 5, "microwave": 4, "fridge": 1}
     fixtures |= {"sink": 9, "time_machine": 2, "color_changer": 0, "fuse_box": 3, "trash_can": 8, "lamp": 11}
     world.reset(mission_scene(10015, fixtures, {"bottle": "time_machine", "bowl": "counter"}))
-    motion = world.skills["goto"].motion
-    do(world, ("goto", "time_machine"), ("open", "time_machine"))
-    side = motion._side_target(world, "bottle", world.env.movable_body_ids["bottle"])
-    assert side is not None and side[4] == world.cfg["physics"]["grasp"]["box_pitch"]
-    do(world, ("pickup", "bottle"))
-    assert world.held == "bottle" and motion.grasp_kind == "side"
-    do(world, ("goto", "counter"), ("place", "counter"))
-    assert world.held is None and ("on", "bottle", "counter") in world.predicates()
+    side_out_onto_the_counter(world, "time_machine", "bottle", world.cfg["physics"]["grasp"]["box_pitch"])
 
 
 def test_a_lemon_in_the_time_machine_is_taken_by_a_hand_pointing_that_boxs_low_pitch_down(world):
@@ -505,14 +511,9 @@ def test_a_lemon_in_the_time_machine_is_taken_by_a_hand_pointing_that_boxs_low_p
     fixtures = {"table": 8, "counter": 3, "shelf": 12, "cabinet": 2, "drawer": 6, "microwave": 13, "fridge": 11}
     fixtures |= {"sink": 1, "time_machine": 5, "color_changer": 7, "fuse_box": 9, "trash_can": 4, "lamp": 14}
     world.reset(mission_scene(5002, fixtures, {"lemon": "time_machine", "banana": "counter"}))
-    motion = world.skills["goto"].motion
-    do(world, ("goto", "time_machine"), ("open", "time_machine"))
-    side = motion._side_target(world, "lemon", world.env.movable_body_ids["lemon"])
-    assert side is not None and side[4] == world.cfg["physics"]["grasp"]["low_pitch"]["time_machine"]
-    do(world, ("pickup", "lemon"))
-    assert world.held == "lemon" and motion.grasp_kind == "side"
-    do(world, ("goto", "counter"), ("place", "counter"))
-    assert world.held is None and ("on", "lemon", "counter") in world.predicates()
+    side_out_onto_the_counter(
+        world, "time_machine", "lemon", world.cfg["physics"]["grasp"]["low_pitch"]["time_machine"]
+    )
 
 
 def test_a_tape_in_the_microwave_is_taken_out_from_the_side_at_half_its_height(world, tmp_path):
