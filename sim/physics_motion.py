@@ -232,10 +232,11 @@ def _plan_way(
 
 
 def footprint_check(
-    world: World, yaw: float, doors: list | None = None, boxes: bool = False
+    world: World, yaw: float, doors: list | None = None, boxes: bool = False, circle: bool = True
 ) -> Callable[[float, float], str | None]:
-    """``collides(x, y)`` at heading ``yaw``: ``World.base_collides`` plus the leaves of open doors;
-    with ``boxes``, also the base's real footprint box against the fixtures' boxes (:func:`box_check`)."""
+    """``collides(x, y)`` at heading ``yaw``: ``World.base_collides`` (not without ``circle``) plus the
+    leaves of open doors; with ``boxes``, also the base's real footprint box against the fixtures'
+    boxes (:func:`box_check`)."""
     pc = world.cfg["physics"]["base"]
     doors = door_segments(world) if doors is None else doors
     x0, x1, y0, y1 = base_footprint(world)
@@ -245,7 +246,7 @@ def footprint_check(
     box = box_check(world, yaw) if boxes else None
 
     def collides(x: float, y: float) -> str | None:
-        hit = world.base_collides(x, y, yaw)
+        hit = world.base_collides(x, y, yaw) if circle else None
         if hit is not None:
             return hit
         for name, pts in samples:  # the base's real footprint (a rectangle) against the leaf
@@ -275,9 +276,10 @@ def base_footprint(world: World) -> tuple[float, float, float, float]:
     return min(x0, float(lo[0])), max(x1, float(hi[0])), min(y0, float(lo[1])), max(y1, float(hi[1]))
 
 
-def box_check(world: World, yaw: float) -> Callable[[float, float], str | None]:
-    """``overlaps(x, y)``: the first fixture whose box the base's real footprint box at (x, y, ``yaw``)
-    overlaps by more than ``physics.base.box_allowance`` (separating axes: both boxes' edges), or None.
+def box_check(world: World, yaw: float, skip: str | None = None) -> Callable[[float, float], str | None]:
+    """``overlaps(x, y)``: the first fixture (but ``skip``) whose box the base's real footprint box at
+    (x, y, ``yaw``) overlaps by more than ``physics.base.box_allowance`` (separating axes: both boxes'
+    edges), or None.
 
     ``World.base_collides``' clearance circle (0.35 m round a point 0.2 m behind the base) leaves the
     front of the 1.0 x 0.5 m box free: a drive planned past a shelf met its bottom board with the
@@ -290,6 +292,8 @@ def box_check(world: World, yaw: float) -> Callable[[float, float], str | None]:
     hx, hy = (x1 - x0) / 2, (y1 - y0) / 2
     names, centres, axes, reach = [], [], [], []
     for name, fx in world.env.fixtures.items():
+        if name == skip:
+            continue
         bid = world.env.fixture_body_ids[name]
         R = world.d.xmat[bid].reshape(3, 3)[:2, :2]
         fu, fv = R[:, 0], R[:, 1]
@@ -402,17 +406,57 @@ def clear_sight(
     went back there (Table 4 pickup_deliver-000); the band because the IK knows no walls (it said yes
     from 0.66 m beside the fridge, the hand through its side wall). Where the leaf stopped across the
     front (0.9 rad, pour_container-001) no clear pose reaches."""
-    small = world.cfg["physics"]["articulation"].get("arm_only", [])
-    segs = [sg for sg in door_segments(world) if sg[0] not in small]
+    segs = _sight_leaves(world)
     hit = footprint_check(world, pose[2], segs)(pose[0], pose[1])
     if hit is None or not hit.endswith(" door"):
         return pose
-    ahead = float(world.cfg["robot"]["approach_distance"])
-    look = np.array(pose[:2]) + ahead * np.array([math.cos(pose[2]), math.sin(pose[2])])
+    found = _nearest_clear(
+        world,
+        pose,
+        _look_point(world, pose, aim),
+        segs,
+        (0.05, float(world.cfg["physics"]["base"]["clear_sight"])),
+        lambda x, y, yaw: footprint_check(world, yaw, segs)(x, y) is None,
+        reaches,
+        band,
+    )
+    if found is not None:
+        return found if found is not False else clear_sight(world, pose)
+    return clear_sight(world, pose) if reaches is not None else free_near(world, pose)
+
+
+def _sight_leaves(world: World) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """The open leaves a goto's pose must keep clear of and see past (``door_segments`` but the small
+    doors the arm opens alone, ``articulation.arm_only``)."""
+    small = world.cfg["physics"]["articulation"].get("arm_only", [])
+    return [sg for sg in door_segments(world) if sg[0] not in small]
+
+
+def _look_point(world: World, pose: tuple[float, float, float], aim: np.ndarray | None) -> np.ndarray:
+    """The floor point a goto's pose must see: ``aim``'s, or ``robot.approach_distance`` ahead of ``pose``."""
     if aim is not None:
-        look = np.asarray(aim, dtype=float)[:2]
+        return np.asarray(aim, dtype=float)[:2]
+    ahead = float(world.cfg["robot"]["approach_distance"])
+    return np.array(pose[:2]) + ahead * np.array([math.cos(pose[2]), math.sin(pose[2])])
+
+
+def _nearest_clear(
+    world: World,
+    pose: tuple[float, float, float],
+    look: np.ndarray,
+    segs: list,
+    rings: tuple[float, float],
+    clear: Callable[[float, float, float], bool],
+    reaches: Callable[[tuple[float, float, float]], bool] | None,
+    band: float | None,
+) -> tuple[float, float, float] | bool | None:
+    """The nearest pose round ``pose`` (rings every ``rings[0]`` m out to ``rings[1]``, 24 directions) at
+    most ``band`` to either side of its line, whose line to ``look`` passes the leaves ``segs``, and that
+    ``clear`` (x, y, yaw) says yes to at ``pose``'s heading or else facing ``look``; of those, the first
+    ``reaches`` says yes to. False: ``physics.base.clear_reach_tries`` of them did not reach; None: none."""
+    step, far = rings
     tries = int(world.cfg["physics"]["base"]["clear_reach_tries"])
-    for r in np.arange(0.05, float(world.cfg["physics"]["base"]["clear_sight"]) + 1e-6, 0.05):
+    for r in np.arange(step, far + 1e-6, step):
         for a in np.linspace(0, 2 * math.pi, 24, endpoint=False):
             xy = np.array([pose[0] + r * math.cos(a), pose[1] + r * math.sin(a)])
             if band is not None and abs(r * math.sin(a - pose[2])) > band:
@@ -420,15 +464,57 @@ def clear_sight(
             if any(_segment_distance(xy, look, p, q) < 0.02 for _, p, q in segs):
                 continue
             for yaw in (pose[2], math.atan2(look[1] - xy[1], look[0] - xy[0])):
-                if footprint_check(world, yaw, segs)(float(xy[0]), float(xy[1])) is None:
+                if clear(float(xy[0]), float(xy[1]), yaw):
                     cand = (float(xy[0]), float(xy[1]), yaw)
                     if reaches is None or reaches(cand):
                         return cand
                     tries -= 1
                     if tries <= 0:
-                        return clear_sight(world, pose)
+                        return False
                     break
-    return clear_sight(world, pose) if reaches is not None else free_near(world, pose)
+    return None
+
+
+def clear_of_fixtures(
+    world: World,
+    pose: tuple[float, float, float],
+    own: str | None = None,
+    aim: np.ndarray | None = None,
+    reaches: Callable[[tuple[float, float, float]], bool] | None = None,
+    band: float | None = None,
+) -> tuple[float, float, float]:
+    """``pose``, or where the base's real footprint box at ``pose`` goes into another fixture's box
+    than ``own`` (the one the goto is for), the nearest pose within ``physics.base.clear_boxes`` m
+    whose box is clear of every fixture's but ``own``'s, of the room's walls and of open door leaves,
+    from whose centre ``aim`` (default: the point ``robot.approach_distance`` ahead of ``pose``, the
+    fixture's front face) is in sight past the leaves, at ``pose``'s heading or else facing ``aim``,
+    at most ``band`` to either side of ``pose``'s line, and that ``reaches`` says yes to (of the first
+    ``physics.base.clear_reach_tries`` such; none: ``pose``), as :func:`clear_sight` for door leaves.
+
+    A fixture in a room corner faces the room diagonally; its approach pose, 0.5 m out from its front,
+    puts the front corner of the 1.0 x 0.5 m box into a neighbour along either wall (the shelf in
+    slot 15, the cabinet in slot 3: 4 of the box's outline points in the cabinet). The base, planned
+    there past the neighbour by the clearance circle's allowance near the goal, met the neighbour's
+    stand with its feet and stopped 0.35-0.70 m short, and the goto failed (7 Table 4 missions, all
+    at a corner shelf: color_deliver-023 at the shelf in slot 15 with the tape, 0.43 m short)."""
+    pc = world.cfg["physics"]["base"]
+    far = float(pc.get("clear_boxes", 0.0))
+    if far <= 0 or box_check(world, pose[2], skip=own)(pose[0], pose[1]) is None:
+        return pose
+    segs = _sight_leaves(world)
+    half = float(world.cfg["room"]["half_size"])
+    corners = _footprint_points(world)[[0, 13, 14, 27]]  # the box's four corners (base frame)
+
+    def clear(x: float, y: float, yaw: float) -> bool:
+        pts = corners @ _rz(yaw)[:2, :2].T + np.array([x, y])
+        if np.any(np.abs(pts) >= half):
+            return False
+        if footprint_check(world, yaw, segs, circle=False)(x, y) is not None:  # a leaf
+            return False
+        return box_check(world, yaw, skip=own)(x, y) is None
+
+    found = _nearest_clear(world, pose, _look_point(world, pose, aim), segs, (0.02, far), clear, reaches, band)
+    return found if isinstance(found, tuple) else pose
 
 
 def _segment_distance(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -504,6 +590,8 @@ class PhysicsMotion(Motion):
         self._moving: int | None = None  # qpos address of a detent joint the hand is moving now
         self._entry_point: np.ndarray | None = None  # the grasp's way in under an overhang (None: from above)
         self.grasp_kind = ""  # the last grasp: "top" (hand pointing down) or "side" (level, under a low board)
+        # (the pose stand_clear gave, the pose it had before clear_of_fixtures moved it), for drive_to
+        self._off_neighbours: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
     # -- plumbing ----------------------------------------------------------------------------
     @staticmethod
@@ -1074,26 +1162,72 @@ class PhysicsMotion(Motion):
         world._physics_hold_R = None
 
     # -- Motion: base ------------------------------------------------------------------------
-    def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
-        self._drive(world, pose)
+    def drive_to(self, world: World, pose: tuple[float, float, float], target: str | None = None) -> None:
+        """Drive to ``pose``; for a goto ``target``, a base stopped short of it (blocked by a neighbour
+        of a corner fixture) has arrived all the same where the arm reaches :meth:`_goto_aim` from
+        where it stands (rolling along its heading as far as it is free): the base that stopped
+        0.42 m short of the corner shelf between the cabinet and the open microwave put the milk on
+        the shelf from there (Table 4 clean_deliver-001, which had failed on that goto).
+
+        A pose :func:`clear_of_fixtures` stood off the neighbours that the base does not reach (no way
+        there over the floor plan, or stalled on the way) gives way to the pose it replaced, driven to
+        as before: the trash can's moved pose had no way to it, and the shelf's, with a bowl in hand,
+        stalled 0.52 m short, where the pose before had been reached (Table 4 pickup_deliver-008,
+        fill_deliver-006 at 332e4b6)."""
+        back, self._off_neighbours = self._off_neighbours, None
+        try:
+            try:
+                self._drive(world, pose)
+            except Failure:
+                if back is None or back[0] != tuple(pose):
+                    raise
+                self._drive(world, back[1])
+        except Failure as f:
+            aim = self._goto_aim(world, target) if f.status == "UnsupportedNavigation" else None
+            if aim is None:
+                raise
+            if not self._reaches(world, [(aim, DOWN)], roll=roll_range(world)):
+                raise
+
+    def _goto_aim(self, world: World, target: str | None) -> np.ndarray | None:
+        """What a goto ``target`` is for, for the arm to reach down to: a movable's top; a fixture's
+        surface (a table's, the shelf's board), the middle of its front half, ``grasp.pre_height``
+        over it (to put something there). None for other fixtures (they are opened, or taken out of,
+        from stances of their own) and for a viewpoint."""
+        if target in world.env.movables:
+            p = st.object_pos(world, target)
+            return np.array([p[0], p[1], p[2] + st.object_extent(world, target).top])
+        fx = world.env.fixtures.get(target) if target is not None else None
+        if fx is None or "surface" not in fx.site_names:
+            return None
+        reg = st.site_region(world.m, world.d, fx.name_of("surface"))
+        up = float(self.pc(world)["grasp"]["pre_height"])
+        return reg.to_world(np.array([reg.half[0] / 2, 0.0, reg.half[2]])) + np.array([0.0, 0.0, up])
 
     def stand_clear(
         self, world: World, pose: tuple[float, float, float], target: str | None = None
     ) -> tuple[float, float, float]:
         """:func:`clear_sight`: off open leaves, in sight of the fixture's front past them; for a movable
-        ``target``, in sight of it and where the arm's IK reaches down to its top, the base standing."""
+        ``target``, in sight of it and where the arm's IK reaches down to its top, the base standing;
+        then :func:`clear_of_fixtures`: off the neighbours of the fixture it goes to (a corner's)."""
         fixture = world.support_fixture(target) if target in world.env.movables else None
-        if fixture is None:
-            return clear_sight(world, pose)
-        p = st.object_pos(world, target)
-        top = np.array([p[0], p[1], p[2] + st.object_extent(world, target).top])
-        return clear_sight(
-            world,
-            pose,
-            aim=top,
-            reaches=lambda cand: self._reaches(world, [(top, DOWN)], cand),
-            band=float(world.env.fixtures[fixture].size[0]) / 2,
-        )
+        if fixture is None:  # a fixture, a viewpoint, or a thing on no fixture (on a plate on the floor)
+            own = target if target in world.env.fixtures else None
+            aim = self._goto_aim(world, own)
+            first = clear_sight(world, pose)
+            if aim is None:
+                stood = clear_of_fixtures(world, first, own)
+            else:
+                reach = lambda cand: self._reaches(world, [(aim, DOWN)], cand)  # noqa: E731
+                stood = clear_of_fixtures(world, first, own, aim, reach, float(world.env.fixtures[own].size[0]) / 2)
+        else:
+            aim = self._goto_aim(world, target)
+            reaches = lambda cand: self._reaches(world, [(aim, DOWN)], cand)  # noqa: E731
+            band = float(world.env.fixtures[fixture].size[0]) / 2
+            first = clear_sight(world, pose, aim=aim, reaches=reaches, band=band)
+            stood = clear_of_fixtures(world, first, fixture, aim, reaches, band)
+        self._off_neighbours = (stood, first) if stood != first else None
+        return stood
 
     def _back_off(self, world: World, away: np.ndarray) -> None:
         """Drive ``base.unstick`` metres along ``away`` (straight, as far as it goes)."""
@@ -1640,6 +1774,16 @@ class PhysicsMotion(Motion):
         the second None when the fingers did not carry it."""
         gc = self.pc(world)["grasp"]
         point, u = self._grasp_target(world, obj)
+        flat = gc.get("grip_height_of", {}).get(instance_symbol(obj))
+        if flat is not None:
+            # a spoon's handle, 1 cm thick, lies 0.5 to 1.5 cm over the surface; the fingertips reach 9 mm
+            # past the grip point and the pads end 5 mm short of them: the grip aimed 1.2 cm up (its
+            # middle, ``floor_clearance``) stopped there with a fingertip on the table and the pads closed
+            # over the handle (Table 4 color_deliver-012, chill_deliver-009: slipped every try). Aimed at
+            # the surface, the hand presses its fingertips on it and the pads close on the handle. (Only
+            # this grasp's own moves: which grasp is taken, and the hand's clearance, are as before.)
+            bottom = float(st.object_pos(world, obj)[2] + st.object_extent(world, obj).bottom)
+            point = np.array([point[0], point[1], bottom + float(flat)])
         R = self._align(world, u)
         pre = point + np.array([0.0, 0.0, gc["pre_height"]])
         ceiling = self._ceiling(world, point, body)
@@ -2941,15 +3085,22 @@ class PhysicsMotion(Motion):
                 return (float(x), float(y), yaw)
         return None if strict else pose
 
-    def _reaches(self, world: World, targets: list[tuple[np.ndarray, np.ndarray]], pose: tuple | None = None) -> bool:
+    def _reaches(
+        self,
+        world: World,
+        targets: list[tuple[np.ndarray, np.ndarray]],
+        pose: tuple | None = None,
+        roll: tuple[float, float] = (0.0, 0.0),
+    ) -> bool:
         """Whether the arm's IK reaches every (point, axis) of ``targets`` in turn with the base standing
-        at ``pose`` (default: where it is), without rolling it. Kinematic; the state is put back."""
+        at ``pose`` (default: where it is), rolling it along its heading within ``roll`` (default: not).
+        Kinematic; the state is put back."""
         m, d = world.m, world.d
         q0 = d.qpos.copy()
         try:
             if pose is not None:
                 world.set_base_pose(*pose)
-            return all(world.arm.solve(p, a, roll=(0.0, 0.0)).ok(world.arm.tolerance) for p, a in targets)
+            return all(world.arm.solve(p, a, roll=roll).ok(world.arm.tolerance) for p, a in targets)
         finally:
             d.qpos[:] = q0
             mujoco.mj_kinematics(m, d)

@@ -94,7 +94,8 @@ class Motion(ABC):
         """The world was just reset to a scene: forget what the last episode left behind."""
 
     @abstractmethod
-    def drive_to(self, world: World, pose: tuple[float, float, float]) -> None: ...
+    def drive_to(self, world: World, pose: tuple[float, float, float], target: str | None = None) -> None:
+        """Drive the base to ``pose`` (``target``: what a goto there is for)."""
 
     def let_go(self, world: World) -> None:
         """Open the hand where it is and hold nothing (the arm does not move): before a held thing is
@@ -154,7 +155,7 @@ class FastMotion(Motion):
     handle over a few waypoints, as far as it can reach.
     """
 
-    def drive_to(self, world: World, pose: tuple[float, float, float]) -> None:
+    def drive_to(self, world: World, pose: tuple[float, float, float], target: str | None = None) -> None:
         world.set_base_pose(*pose)
         world.settle()
 
@@ -417,7 +418,7 @@ class Goto(Skill):
         if hit == "wall":
             raise Failure("UnsupportedNavigation", f"the way to {target} leaves the room")
         world.previous = here
-        self.motion.drive_to(world, self.motion.stand_clear(world, pose, target))
+        self.motion.drive_to(world, self.motion.stand_clear(world, pose, target), target)
         return f"at {target}", None
 
 

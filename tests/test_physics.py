@@ -626,6 +626,22 @@ def test_a_spoon_lying_across_the_time_machine_is_taken_by_a_hand_turned_along_i
     assert world.held == "spoon" and motion.grasp_kind == "side"
 
 
+def test_a_spoon_lying_on_the_table_is_gripped_with_the_fingertips_pressed_on_the_surface(world):
+    """Table 4 color_deliver-012 (the suite's scene): the spoon at the back of the table. Its handle,
+    1 cm thick, lies 0.5 to 1.5 cm over the surface; the grip aimed 1.2 cm up stopped there with a
+    fingertip on the table and the pads closed over the handle: "the grasp of the spoon slipped", every
+    try. The last leg down aimed at the surface (``grasp.grip_height_of``), the pads close on the
+    handle and it is held."""
+    fixtures = dict(table=9, counter=11, shelf=10, cabinet=3, drawer=6, microwave=5, fridge=2, sink=1)
+    fixtures.update(time_machine=0, color_changer=7, fuse_box=8, trash_can=4, lamp=15)
+    objects = dict(bowl="time_machine", plate="counter", bottle="color_changer", banana="cabinet", can="sink")
+    objects.update(tape="table", spoon="table")
+    world.reset(mission_scene(11012, fixtures, objects))
+    do(world, ("goto", "spoon"), ("pickup", "spoon"))
+    assert world.held == "spoon"
+    world.reset(world.spec_path)
+
+
 def test_a_thing_the_arm_cannot_get_over_the_trash_can_stays_in_the_hand(world):
     """Table 4 pickup_deliver-000: the base stood 0.8 m from the trash can in its corner, and the hand's
     straight way over it met the shelf beside it (link 5): it opened 0.48 m short and the bowl fell
@@ -1204,6 +1220,78 @@ def test_the_base_is_planned_round_a_fixture_its_real_box_would_meet(world):
     way = plan_path(world, start, goal)
     assert len(way) > 1 and way[-1] == goal
     assert all(box_check(world, yaw)(*w[:2]) is None for w in way[:-1])
+
+
+def test_a_corner_shelf_is_gone_to_where_the_base_clears_the_cabinet_beside_it_and_the_arm_reaches_it(world, tmp_path):
+    """Table 4 color_deliver-023: the shelf in the corner slot 15, the cabinet beside it along the wall
+    (slot 3). The shelf's approach pose puts the front corner of the base's 1.0 x 0.5 m box into the
+    cabinet; the base, carrying the tape from the colour changer, met the cabinet's stand with its feet
+    and stopped 0.43 m short ("blocked on the way"). The goto now stands the nearest pose whose box
+    clears the cabinet and from where the arm reaches down to the shelf's board, and the tape goes on it."""
+    from sim.physics_motion import footprint_overlap
+
+    slots = dict(shelf=15, cabinet=3, color_changer=7, table=2)
+    world.reset(layout(tmp_path, 9023, slots, "{id: tape, on: color_changer}"))
+    assert footprint_overlap(world, *world.approach_pose("shelf"), skip="shelf") > 0  # in the cabinet
+    do(world, ("goto", "tape"), ("pickup", "tape"), ("goto", "shelf"))
+    assert footprint_overlap(world, *world.base_pose(), skip="shelf") == 0
+    do(world, ("place", "shelf"))
+    assert ("on", "tape", "shelf") in world.predicates()
+    world.reset(world.spec_path)
+
+
+def test_a_goto_stopped_short_between_a_corner_shelfs_neighbours_has_arrived_where_the_arm_reaches_the_board(
+    world, tmp_path
+):
+    """Table 4 clean_deliver-001: the shelf in slot 15 between the cabinet (slot 3) and the microwave
+    (slot 11), open. No pose whose box clears both reaches the shelf; the base from the sink stopped
+    0.42 m short against them and the goto failed, though the arm reached the shelf's board from
+    there. A goto stopped short where the arm reaches down to what it is for has arrived."""
+    slots = dict(shelf=15, cabinet=3, microwave=11, sink=10, table=2)
+    world.reset(layout(tmp_path, 9001, slots, "{id: milk, on: sink}"))
+    do(world, ("goto", "microwave"), ("open", "microwave"), ("goto", "milk"), ("pickup", "milk"))
+    do(world, ("goto", "shelf"))
+    assert math.dist(world.base_pose()[:2], world.approach_pose("shelf")[:2]) > 0.3  # stopped short
+    do(world, ("place", "shelf"))
+    assert ("on", "milk", "shelf") in world.predicates()
+    world.reset(world.spec_path)
+
+
+def test_a_pose_stood_off_the_neighbours_that_the_base_cannot_reach_gives_way_to_the_one_it_replaced(world):
+    """A pose ``clear_of_fixtures`` gave that the base does not reach (here: one with no way to it over the
+    floor plan, on the table) gives way to the pose it replaced, driven to as before (Table 4
+    fill_deliver-006 at 332e4b6: the moved pose at the corner shelf stalled 0.52 m short with the bowl in
+    hand, where the approach pose had been reached and the mission had succeeded)."""
+    from sim.skills import Failure
+
+    motion = world.skills["goto"].motion
+    for fallback in (False, True):
+        world.reset(world.spec_path)
+        before = world.approach_pose("counter")
+        bid = world.env.fixture_body_ids["table"]
+        nowhere = (float(world.d.xpos[bid][0]), float(world.d.xpos[bid][1]), before[2])  # in the table
+        motion._off_neighbours = (nowhere, before) if fallback else None
+        try:
+            motion.drive_to(world, nowhere, "counter")
+        except Failure:
+            assert not fallback
+        if fallback:
+            assert math.dist(world.base_pose()[:2], before[:2]) < 0.05
+        else:  # stopped at the table, or refused
+            assert math.dist(world.base_pose()[:2], before[:2]) > 0.3
+    world.reset(world.spec_path)
+
+
+def test_a_goto_for_a_thing_on_the_floor_is_driven(world):
+    """A thing that fell to the floor rests on no fixture: the goto to it (Table 4 repair_deliver-008's milk,
+    slipped out of the hand) raised a KeyError at 332e4b6 and took the mission run down with it."""
+    world.reset(world.spec_path)
+    world.set_object_pose("mug", np.array([0.9, 0.3, 0.05]))
+    world.skills["goto"].motion.hold(world, 20)
+    assert world.support_fixture("mug") is None
+    out = world.execute([("goto", "mug")])[-1]
+    assert out.status in ("ActionSuccessful", "UnsupportedNavigation"), out
+    world.reset(world.spec_path)
 
 
 def test_a_door_carried_against_a_neighbour_is_let_go_where_the_base_stops(world, tmp_path):

@@ -70,6 +70,8 @@ physics:
                           # near that is clear of the leaves and sees the fixture's front past them
     clear_reach_tries: 40 # goto an object there: of the clear, sighted poses nearest first, this many are
                           # IK-checked for a reach down to its top (none reaches: the nearest clear one)
+    clear_boxes: 0.5      # m: a goto whose pose puts the base's box into another fixture's (at a corner fixture,
+                          # its neighbour along a wall) stands the nearest pose this near whose box is clear
     escape: 0.4           # m near the start / goal where touching the same fixture is allowed
   arm:                    # operational-space controller tracking a moving target
     speed: 0.5            # m/s of the target
@@ -126,6 +128,8 @@ physics:
     depth_of: {cereal: 0.012}  # ... for these: the cereal's 3 cm sides, gripped 3 cm deep, met the finger
                           # links above the pads first, the pads 3.7 cm apart on it, and it slipped (seed 62)
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
+    grip_height_of: {spoon: 0.002}  # m over the bottom the grip aims at for these (a spoon's handle: the
+                          # fingertips press on the surface and the pads close on it)
     max_width: 0.072      # m: widest side the open fingers (0.08) go around
     ring_max_width: 0.078 # ... for a ring taken from the side in a box (a tape, an octagon 7.0 to 7.7 cm across)
     width_slack: 0.025    # m: a side this much wider than the narrowest is taken where the hand clears its neighbours
