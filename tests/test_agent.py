@@ -963,6 +963,32 @@ def test_an_object_the_explorer_left_in_the_hand_is_set_down_first(world):
     assert ("holding", "bowl") not in set(world.predicates())
 
 
+def test_a_find_that_explores_with_a_full_hand_sets_it_down_and_the_plan_takes_it_again(world):
+    """Where opening needs a free hand (``explore_free_hand``: physics; here fast is named so that the
+    real explorer runs on the fast world), the thing in the hand is set down before the exploration
+    and taken again before the plan's last goto: in physics every open of the exploration had failed
+    "the hand holds the bowl", the graph never had the mug in the closed microwave, and the search by
+    viewpoints could not see it (Table 4 pour_container-007, -016, -029)."""
+    _scene(world, objects=[{"id": "mug", "on": "cabinet"}, {"id": "bowl", "on": "table"}])
+    agent = _agent(world, {"pick up the bowl": [("pickup", "bowl")], "go to the mug": [("goto", "mug")]})
+    agent.cfg = {**agent.cfg, "explore_free_hand": ["fast"]}
+    agent.start()
+    t = agent.handle("pick up the bowl")
+    if t.question:
+        agent.handle("yes")
+    assert world.held == "bowl"
+    t = agent.handle("go to the mug")
+    assert t.question and "mug" in t.question
+    t = agent.handle("yes")
+    steps = [(s.action, s.target, s.status) for s in t.steps]
+    assert steps[0][0] in ("goto", "place") and any(a == "place" and ok == "ActionSuccessful" for a, _, ok in steps[:2])
+    opened = steps.index(("open", "cabinet", "ActionSuccessful"))  # the plan's, after the exploration
+    assert ("pickup", "bowl", "ActionSuccessful") in steps[opened:], steps
+    assert steps[-1][:2] == ("goto", "mug") and steps[-1][2] == "ActionSuccessful", steps
+    assert world.held == "bowl" and agent.belief.held == "bowl"
+    assert any("bowl" in said and "mug" in said for said in t.says), t.says
+
+
 def test_go_back_returns_to_where_the_object_was(world):
     _scene(world)
     agent = _agent(world, {"go to the fridge": [("goto", "fridge")], "go to the sink": [("goto", "sink")]})
@@ -991,6 +1017,7 @@ def test_suite_round_trip_and_a_mission_runs(world, tmp_path):
     back[0]["utterances"] = ["restore the power"]
     result = run_mission(factory, world, back[0])
     assert result["success"] and result["belief_consistent"] and result["unmet"] == []
+    assert result["notes"] == []  # nothing went wrong inside the agent
 
 
 def test_malformed_suites_fail_with_one_line(tmp_path):

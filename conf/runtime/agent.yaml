@@ -28,6 +28,10 @@ set_down_avoid: [trash_can, sink, color_changer, time_machine, microwave]  # ...
 set_down_surfaces: [counter, table]  # ... away from where it stands: the nearest of these first (a physical
                              # grasp from the high, crowded shelf often fails)
 explore_on_find: true        # RoboEXP: build the ACSG when a find starts and reach hidden objects by its plan
+explore_free_hand: [physics]  # fidelities where the hand must be free to open things: a find that explores with
+                             # something in the hand sets it down first, and the plan takes it again (in physics
+                             # every open of the exploration failed "the hand holds the bowl" and the graph never
+                             # had the mug in the closed microwave: pour_container-007, -016, -029)
 find:
   max_viewpoints: 13         # static viewpoints visited before giving up
   filler_every: 2            # "I'm still looking" at every other viewpoint

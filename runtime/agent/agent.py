@@ -1137,18 +1137,15 @@ class BeastAgent:
     def _find_by_exploring(self, a: AgentAction, symbol: str, turn: Turn) -> bool:
         """RoboEXP: explore (opening and lifting, then restoring), then follow the graph's retrieval plan."""
         t0 = time.perf_counter()
+        carried = self._free_hand_to_explore(symbol, turn) if self.explorer is None else None
         if self.explorer is None:
-            self.explorer = self.explorer_factory(self.world)
-            # the learned backend (shared with the explorer) keeps what we look for at the fallback score
-            backend = self.explorer.perception.backend
-            focus = self.grounder.fallback_threshold is not None and hasattr(backend, "focus")
-            if focus:
-                backend.focus = {symbol: self.grounder.fallback_threshold}
             try:
-                self.explorer.explore()
-            finally:
-                if focus:
-                    backend.focus = {}
+                self.explorer = self.explorer_factory(self.world)
+                self._explore(symbol)
+            except Exception:
+                if carried is not None:
+                    self._take_again(carried, turn)
+                raise
         turn.timing["execute_ms"] += (time.perf_counter() - t0) * 1000
         self.belief.open.clear()  # the explorer restored what it opened; the agent re-learns the rest
         self.obs = self.world.observe()
@@ -1158,9 +1155,51 @@ class BeastAgent:
             # is not what the user asked for: set it down before following the plan
             where, res = self._set_down(turn)
             self.notes.append(f"the explorer left the {held} in the hand: set down on the {where} ({res.status})")
-        return self._plan_from_graph(a, symbol, turn)
+        planned = self._plan_from_graph(a, symbol, turn, carried)
+        if carried is not None and not planned:
+            self._take_again(carried, turn)  # searched for by viewpoints, the thing in hand goes along
+        return planned
 
-    def _plan_from_graph(self, a: AgentAction, symbol: str, turn: Turn) -> bool:
+    def _free_hand_to_explore(self, symbol: str, turn: Turn) -> str | None:
+        """Where the hand must be free to open things (``explore_free_hand``), set down what it holds
+        before exploring; the thing set down (None: nothing, or it stays in the hand)."""
+        held = self.world.held
+        if held is None or getattr(self.world, "fidelity", "fast") not in self.cfg.get("explore_free_hand", []):
+            return None
+        turn.says.append(self.dialog.say("free_hand", held=instance_symbol(held), action="search for", object=symbol))
+        where, res = self._set_down(turn)
+        if not res.success:
+            self.notes.append(
+                f"could not set the {held} down on the {where} to explore ({res.status}): exploring with it"
+            )
+            return None
+        return held
+
+    def _take_again(self, held: str, turn: Turn) -> None:
+        """Take ``held`` again from where it was set down to free the hand (it stays there if that fails)."""
+        for act in ("goto", "pickup"):
+            res = self._timed_execute(turn, lambda act=act: self.world.execute([(act, held)])[-1])
+            self._log(turn, AgentAction(act, held, origin="recovery"), "memory", res)
+            if not res.success:
+                self.notes.append(f"could not take the {held} again after exploring: {act} {res.status}")
+                return
+
+    def _explore(self, symbol: str) -> None:
+        """Build the scene graph (the explorer acts and restores what it changed)."""
+        # the learned backend (shared with the explorer) keeps what we look for at the fallback score
+        backend = self.explorer.perception.backend
+        focus = self.grounder.fallback_threshold is not None and hasattr(backend, "focus")
+        if focus:
+            backend.focus = {symbol: self.grounder.fallback_threshold}
+        try:
+            self.explorer.explore()
+        finally:
+            if focus:
+                backend.focus = {}
+
+    def _plan_from_graph(self, a: AgentAction, symbol: str, turn: Turn, carried: str | None = None) -> bool:
+        """Follow the graph's retrieval plan for ``symbol``, then ``a``; ``carried``: set down to free the
+        hand for exploring, taken again before the plan's last goto (unless ``a`` takes ``symbol``)."""
         if a.origin == "plan" or a.meta.get("planned") or not self.explorer.exists(symbol):
             return False
         a.meta["planned"] = True
@@ -1175,6 +1214,10 @@ class BeastAgent:
             steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
         elif a.action != "pickup":
             steps = steps[:-2] + [self._plan_step("goto", node, a, symbol), a]
+        if carried is not None and a.action != "pickup":
+            k = len(steps) - (1 if a.action == "goto" else 2)
+            take = [AgentAction(act, carried, a.instruction, origin="plan") for act in ("goto", "pickup")]
+            steps = steps[:k] + take + steps[k:]
         self.queue.push_front(steps)
         return True
 

@@ -311,6 +311,7 @@ def run_mission(agent_factory: Callable[[], Any], world: Any, row: dict[str, Any
         "seconds": time.perf_counter() - t0,
         "timing": dict(timing),
         "belief_consistent": held_claim == held_true,
+        "notes": list(getattr(agent, "notes", [])),  # what went wrong inside the agent (exploration, recoveries)
         "transcript": transcript,
     }
 
