@@ -21,6 +21,7 @@ from runtime.agent.dialog import NO, OTHER, YES, DialogManager, classify_dialog_
 from runtime.agent.history import ActionHistory, HistoryEntry
 from runtime.agent.missions import Checkpoint, SuiteError, make_suite, read_suite, run_mission, write_suite
 from runtime.explore.explorer import ExplorationError
+from sim import state as st
 from sim.ontology import default_ontology
 from sim.scene import ObjectSpec, sample_scene
 from sim.world import resolve_by_iou
@@ -987,6 +988,31 @@ def test_a_find_that_explores_with_a_full_hand_sets_it_down_and_the_plan_takes_i
     assert steps[-1][:2] == ("goto", "mug") and steps[-1][2] == "ActionSuccessful", steps
     assert world.held == "bowl" and agent.belief.held == "bowl"
     assert any("bowl" in said and "mug" in said for said in t.says), t.says
+
+
+def test_a_pour_into_a_thing_found_in_a_box_takes_it_out_first_when_the_hand_was_freed_to_explore(world):
+    """In physics the held bowl does not get over a mug inside the microwave ("the bowl did not get over
+    the mug", pour_container-007 and -016 once the exploration had found it): the plan takes the mug out
+    onto a surface, takes the bowl again and pours there."""
+    _scene(world, objects=[{"id": "mug", "on": "cabinet"}, {"id": "bowl", "on": "table"}])
+    table = {
+        "pick up the bowl": [("pickup", "bowl")],
+        "fill it with water": [("goto", "sink"), ("fill", "sink")],
+        "pour it into the mug": [("pour", "mug")],
+    }
+    agent = _agent(world, table)
+    agent.cfg = {**agent.cfg, "explore_free_hand": ["fast"]}
+    agent.start()
+    for said in table:
+        t = agent.handle(said)
+        if t.question:
+            t = agent.handle("yes")
+    steps = [(s.action, s.target, s.status) for s in t.steps]
+    assert ("filled", "mug") in set(world.predicates()), steps
+    took = steps.index(("pickup", "mug", "ActionSuccessful"))
+    assert steps[took + 2][0] == "place" and steps[took + 2][2] == "ActionSuccessful", steps  # out onto a surface
+    assert st.location_of(world, "mug")[1] != "cabinet" and world.held == "bowl", steps
+    assert steps[-1][:2] == ("pour", "mug") and steps[-1][2] == "ActionSuccessful", steps
 
 
 def test_go_back_returns_to_where_the_object_was(world):

@@ -1215,11 +1215,30 @@ class BeastAgent:
         elif a.action != "pickup":
             steps = steps[:-2] + [self._plan_step("goto", node, a, symbol), a]
         if carried is not None and a.action != "pickup":
-            k = len(steps) - (1 if a.action == "goto" else 2)
             take = [AgentAction(act, carried, a.instruction, origin="plan") for act in ("goto", "pickup")]
-            steps = steps[:k] + take + steps[k:]
+            if a.action == "pour" and self._in_box(node):
+                # the held thing does not get over one inside a box ("the bowl did not get over the mug" in
+                # the microwave, pour_container-007, -016): the plan takes it out onto a surface first
+                where = self._put_back_surface()
+                out = [AgentAction(act, where, a.instruction, origin="recovery") for act in ("goto", "place")]
+                dest = node if self.explorer.tracks_instances else symbol
+                steps = [
+                    *self._plan_steps(plan, a, symbol),
+                    *out,
+                    *take,
+                    AgentAction("goto", dest, a.instruction, a.colour, "plan"),
+                    a,
+                ]
+            else:
+                k = len(steps) - (1 if a.action == "goto" else 2)
+                steps = steps[:k] + take + steps[k:]
         self.queue.push_front(steps)
         return True
+
+    def _in_box(self, node: str) -> bool:
+        """Whether the graph has ``node`` inside a fixture that opens (a microwave, a cabinet)."""
+        where = self.explorer.graph.support_of(node)
+        return where is not None and where[0] == "inside" and instance_symbol(where[1]) in self.onto.group("openable")
 
     def _say_plan(self, node: str, symbol: str, turn: Turn) -> None:
         """Tell the user where the graph has ``symbol`` (its ``node``) before following the plan."""
