@@ -1058,27 +1058,11 @@ class PhysicsMotion(Motion):
             b = int(m.body_parentid[b])
         return False
 
-    @staticmethod
-    def _held_bodies(world: World) -> set[int]:
-        """The body of the thing in the hand (none: empty)."""
-        return set() if world.held is None else {int(world.env.movable_body_ids[world.held])}
-
-    def _own(self, world: World, bodies: set[int]) -> set[int]:
-        """``bodies`` with the thing in the hand where they hold the hand (the base's subtree does): the
-        fingers on it are not the base against something, the held thing against a fixture is."""
-        m = world.m
-        hand = self._ctx(world)["hand_bodies"]
-        if any(self._root_in(m, b, bodies) for b in hand):
-            return bodies | self._held_bodies(world)
-        return bodies
-
     def _touches(self, world: World, bodies: set[int]) -> bool:
         """Whether anything but the robot itself touches ``bodies``: a held object against the
-        forearm (a cup held from the side, set down near the base) is not the surface under it, and
-        the fingers on the thing they hold are not the base (whose subtree they are) against something."""
+        forearm (a cup held from the side, set down near the base) is not the surface under it."""
         m, d = world.m, world.d
         robot = self._ctx(world)["robot_bodies"]
-        bodies = self._own(world, bodies)
         for i in range(d.ncon):
             c = d.contact[i]
             b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
@@ -1252,10 +1236,8 @@ class PhysicsMotion(Motion):
         self._drive(world, (x + off * away[0], y + off * away[1], yaw), strict=False, plan=False)
 
     def _away_from_contact(self, world: World, bodies: set[int]) -> np.ndarray | None:
-        """The horizontal unit vector away from what the base is pressed against (None: it touches
-        nothing; the fingers on the thing in the hand do not count, the thing against a fixture does)."""
+        """The horizontal unit vector away from what the base is pressed against (None: it touches nothing)."""
         m, d = world.m, world.d
-        bodies = self._own(world, bodies)
         push = np.zeros(2)
         for i in range(d.ncon):
             c = d.contact[i]
@@ -1509,7 +1491,8 @@ class PhysicsMotion(Motion):
         ctx = self._ctx(world)
         robot, base = ctx["robot_bodies"], ctx["base_bodies"]
         ignore = set(ignore or ())
-        ignore |= self._held_bodies(world)  # in the hand
+        if world.held is not None:  # in the hand
+            ignore.add(int(world.env.movable_body_ids[world.held]))
         try:
             if pose is not None:
                 world.set_base_pose(*pose)

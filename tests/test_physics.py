@@ -1516,24 +1516,3 @@ def test_the_agent_tries_a_slipped_grasp_again_then_says_it_slipped(world):
     said = " ".join(turn.says)
     assert "try" in said.lower() and "slipped" in said and "pick something up first" not in said, turn.says
     assert world.held is None and agent.belief.held is None
-
-
-def test_a_drive_with_a_thing_in_hand_does_not_back_off_the_fingers_on_it(world, monkeypatch):
-    """The fingers are in the base's subtree and the thing they hold is not a robot body: up to session 39
-    their contacts on it counted as the base pressed against something, so every drive with a thing in hand
-    began with a ``base.unstick`` back-off in whatever direction those contacts' normals summed to (into a
-    spot with no way out in Table 4 pickup_deliver-008; the cup here, 8 cm to the side), and a stall while holding counted as against a fixture."""
-    world.reset(world.spec_path)
-    do(world, ("goto", "cup"), ("pickup", "cup"))
-    assert world.held == "cup"
-    motion = world.skills["goto"].motion
-    base = motion._ctx(world)["base_bodies"]
-    assert any(motion._pad_contacts(world, {int(world.env.movable_body_ids["cup"])}))
-    assert not motion._touches(world, base)
-    assert motion._away_from_contact(world, base) is None
-    backs: list = []
-    real = motion._back_off
-    monkeypatch.setattr(motion, "_back_off", lambda w, away: (backs.append(away), real(w, away)))
-    do(world, ("goto", "counter"))
-    assert backs == [] and world.held == "cup"
-    world.reset(world.spec_path)
