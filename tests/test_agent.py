@@ -990,15 +990,17 @@ def test_a_find_that_explores_with_a_full_hand_sets_it_down_and_the_plan_takes_i
     assert any("bowl" in said and "mug" in said for said in t.says), t.says
 
 
-def test_a_pour_into_a_thing_found_in_a_box_takes_it_out_first_when_the_hand_was_freed_to_explore(world):
+@pytest.mark.parametrize("parse", [[("pour", "mug")], [("goto", "mug"), ("pour", "mug")]], ids=["pour", "goto-pour"])
+def test_a_pour_into_a_thing_found_in_a_box_takes_it_out_first_when_the_hand_was_freed_to_explore(world, parse):
     """In physics the held bowl does not get over a mug inside the microwave ("the bowl did not get over
     the mug", pour_container-007 and -016 once the exploration had found it): the plan takes the mug out
-    onto a surface, takes the bowl again and pours there."""
+    onto a surface, takes the bowl again and pours there (whether the pour parses with a goto first or not:
+    pour_container-007's did, and the plan had taken the bowl to the mug in the microwave)."""
     _scene(world, objects=[{"id": "mug", "on": "cabinet"}, {"id": "bowl", "on": "table"}])
     table = {
         "pick up the bowl": [("pickup", "bowl")],
         "fill it with water": [("goto", "sink"), ("fill", "sink")],
-        "pour it into the mug": [("pour", "mug")],
+        "pour it into the mug": parse,
     }
     agent = _agent(world, table)
     agent.cfg = {**agent.cfg, "explore_free_hand": ["fast"]}

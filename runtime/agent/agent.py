@@ -1216,19 +1216,21 @@ class BeastAgent:
             steps = steps[:-2] + [self._plan_step("goto", node, a, symbol), a]
         if carried is not None and a.action != "pickup":
             take = [AgentAction(act, carried, a.instruction, origin="plan") for act in ("goto", "pickup")]
-            if a.action == "pour" and self._in_box(node):
+            # "pour it into the mug" parses as pour mug, or as goto mug then pour mug
+            pours = a.action == "pour" or (
+                a.action == "goto"
+                and any(q.action == "pour" and instance_symbol(str(q.target)) == symbol for q in list(self.queue)[:1])
+            )
+            if pours and self._in_box(node):
                 # the held thing does not get over one inside a box ("the bowl did not get over the mug" in
                 # the microwave, pour_container-007, -016): the plan takes it out onto a surface first
                 where = self._put_back_surface()
                 out = [AgentAction(act, where, a.instruction, origin="recovery") for act in ("goto", "place")]
                 dest = node if self.explorer.tracks_instances else symbol
-                steps = [
-                    *self._plan_steps(plan, a, symbol),
-                    *out,
-                    *take,
-                    AgentAction("goto", dest, a.instruction, a.colour, "plan"),
-                    a,
-                ]
+                last = [AgentAction("goto", dest, a.instruction, a.colour, "plan")] + (
+                    [a] if a.action == "pour" else []
+                )
+                steps = [*self._plan_steps(plan, a, symbol), *out, *take, *last]
             else:
                 k = len(steps) - (1 if a.action == "goto" else 2)
                 steps = steps[:k] + take + steps[k:]
