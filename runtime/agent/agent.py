@@ -1209,7 +1209,7 @@ class BeastAgent:
             return False
         node = plan[-1][1]
         self._say_plan(node, symbol, turn)
-        steps = self._plan_steps(plan, a, symbol)
+        steps = full = self._plan_steps(plan, a, symbol)  # trimmed by slicing below, ``full`` stays whole
         if a.action == "goto":
             steps = steps[:-1]  # the plan ends with goto X, pickup X: the user asked to go there
         elif a.action != "pickup":
@@ -1226,11 +1226,12 @@ class BeastAgent:
                 # the microwave, pour_container-007, -016): the plan takes it out onto a surface first
                 where = self._put_back_surface()
                 out = [AgentAction(act, where, a.instruction, origin="recovery") for act in ("goto", "place")]
+                # the thing is moved: a learned graph's node (``_plan_step``) no longer says where it is
                 dest = node if self.explorer.tracks_instances else symbol
                 last = [AgentAction("goto", dest, a.instruction, a.colour, "plan")] + (
                     [a] if a.action == "pour" else []
                 )
-                steps = [*self._plan_steps(plan, a, symbol), *out, *take, *last]
+                steps = [*full, *out, *take, *last]
             else:
                 k = len(steps) - (1 if a.action == "goto" else 2)
                 steps = steps[:k] + take + steps[k:]
