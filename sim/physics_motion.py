@@ -1211,21 +1211,17 @@ class PhysicsMotion(Motion):
         ``target``, in sight of it and where the arm's IK reaches down to its top, the base standing;
         then :func:`clear_of_fixtures`: off the neighbours of the fixture it goes to (a corner's)."""
         fixture = world.support_fixture(target) if target in world.env.movables else None
-        if fixture is None:  # a fixture, a viewpoint, or a thing on no fixture (on a plate on the floor)
-            own = target if target in world.env.fixtures else None
-            aim = self._goto_aim(world, own)
-            first = clear_sight(world, pose)
-            if aim is None:
-                stood = clear_of_fixtures(world, first, own)
-            else:
-                reach = lambda cand: self._reaches(world, [(aim, DOWN)], cand)  # noqa: E731
-                stood = clear_of_fixtures(world, first, own, aim, reach, float(world.env.fixtures[own].size[0]) / 2)
-        else:
-            aim = self._goto_aim(world, target)
+        # the fixture the goto is for (a thing's support; none for a viewpoint or a thing on no fixture,
+        # on a plate on the floor) and what the arm must reach down to from the pose
+        own = fixture if fixture is not None else target if target in world.env.fixtures else None
+        aim = self._goto_aim(world, target if fixture is not None else own)
+        reaches, band = None, None
+        if aim is not None:
             reaches = lambda cand: self._reaches(world, [(aim, DOWN)], cand)  # noqa: E731
-            band = float(world.env.fixtures[fixture].size[0]) / 2
-            first = clear_sight(world, pose, aim=aim, reaches=reaches, band=band)
-            stood = clear_of_fixtures(world, first, fixture, aim, reaches, band)
+            band = float(world.env.fixtures[own].size[0]) / 2
+        # clear_sight looks for a thing's top only; a fixture's pose is stood off its leaves as before
+        first = clear_sight(world, pose) if fixture is None else clear_sight(world, pose, aim, reaches, band)
+        stood = clear_of_fixtures(world, first, own, aim, reaches, band)
         self._off_neighbours = (stood, first) if stood != first else None
         return stood
 
