@@ -2073,9 +2073,12 @@ class PhysicsMotion(Motion):
             ok = a and b and self._finger_opening(world) > gc["min_opening"]
             if ok:
                 g, _ = self._grip_pose(world)
-                # the object where the pads hold it: a rim pinched at one side tilts the object about
-                # its far edge, its centre rising half as much as the hand (a bowl in the time machine)
-                z0 = float(st.object_pos(world, obj)[2])
+                # the object where the pads hold it: a thing held off its centre tilts about its far
+                # end, its centre rising half as much as the hand (a bowl pinched at its rim in the time
+                # machine; a banana lying end-on in the box, taken 7 cm from its middle: its centre rose
+                # 17 of the hand's 31 mm, the held point 30, and it counted as slipped: bench_pickup
+                # --onto time_machine --only banana, 0/5). Fingers that slide up the thing leave that
+                # point where it was, so its rise is whether the thing follows the hand
                 held_at = self._body_local(world, body, g)
                 up = g + np.array([0.0, 0.0, gc["probe_lift"]])
                 lift_kw = {"roll": False, **kw}
@@ -2083,10 +2086,7 @@ class PhysicsMotion(Motion):
                 # the object must follow the hand: the forearm, level under a low board, may rest on the
                 # board's front edge and stop the hand short of the full probe lift (a can rose 18 of 30 mm)
                 hand = float(self._grip_pose(world)[0][2] - g[2])
-                if hover:
-                    rise = float(self._body_world(world, body, held_at)[2] - g[2])
-                else:
-                    rise = float(st.object_pos(world, obj)[2]) - z0
+                rise = float(self._body_world(world, body, held_at)[2] - g[2])
                 a, b = self._pad_contacts(world, {body})
                 ok = a and b and hand > gc["side_min_lift"] and rise > 0.6 * hand
             if ok:

@@ -626,6 +626,21 @@ def test_a_spoon_lying_across_the_time_machine_is_taken_by_a_hand_turned_along_i
     assert world.held == "spoon" and motion.grasp_kind == "side"
 
 
+def test_a_banana_lying_end_on_in_the_time_machine_is_held_though_it_tilts_about_its_far_end(world):
+    """bench_pickup --onto time_machine --only banana seed 1: the banana lies along the box's inward
+    normal and the side grasp takes its near end, 7 cm from its middle. In the probe lift it tilts
+    about its far end: its centre rose 17 of the hand's 31 mm, under the 0.6 the check asked of the
+    centre, and every try counted as slipped. The point the pads hold rose 30 mm: that is the check."""
+    motion = alone_in(world, 1, "banana", "time_machine")
+    do(world, ("goto", "banana"))
+    side = motion._side_target(world, "banana", world.env.movable_body_ids["banana"])
+    assert side is not None
+    centre = st.object_pos(world, "banana")
+    assert float(np.linalg.norm((side[0] - centre)[:2])) > 0.05  # taken well off its middle
+    do(world, ("pickup", "banana"))
+    assert world.held == "banana" and motion.grasp_kind == "side"
+
+
 def test_a_spoon_lying_on_the_table_is_gripped_with_the_fingertips_pressed_on_the_surface(world):
     """Table 4 color_deliver-012 (the suite's scene): the spoon at the back of the table. Its handle,
     1 cm thick, lies 0.5 to 1.5 cm over the surface; the grip aimed 1.2 cm up stopped there with a
