@@ -9,7 +9,10 @@ a closed container (sorted by name) are each tried from a fresh reset: ``goto`` 
 object is turned from how it stood, wall time) and a Markdown table of successes per object class. A failed goto is reported and not counted.
 ``--only`` keeps the objects of the given classes (``cup`` also takes ``cup_2``). ``--onto shelf``
 moves each object, alone, onto that fixture (into it, opened, for a container) before its try:
-the grasps under a board (compare ``--set physics.grasp.side_under=[]``). ``--suite`` takes the
+the grasps under a board (compare ``--set physics.grasp.side_under=[]``). ``--robot-opens``: the
+container starts closed and the robot opens it itself (``goto``, ``open``) before the object's
+``goto``: its door then stands where the robot's pull left it, as in the missions (a failed open is
+reported and not counted). ``--suite`` takes the
 scenes of a mission suite instead (a ``beast missions --make-suite`` JSONL file, or a directory of
 them: Table 4's), each mission's scene in turn from the ``--first-seed``-th on (``--scenes``: how
 many; 0: all), so that the pickups are tried where the missions try them.
@@ -91,8 +94,15 @@ def main() -> None:
         "--onto", metavar="FIXTURE", help="move each object onto (into) this fixture first (shelf, microwave)"
     )
     ap.add_argument("--suite", type=Path, metavar="PATH", help="the scenes of this mission suite (file or directory)")
+    ap.add_argument(
+        "--robot-opens",
+        action="store_true",
+        help="with --onto a container: it starts closed and the robot opens it (goto, open) before the pickup",
+    )
     add_overrides(ap, "physics.grasp.side_under=[]")
     args = ap.parse_args()
+    if args.robot_opens and not args.onto:
+        ap.error("--robot-opens needs --onto FIXTURE (the container the robot opens)")
     cfg = scene_config(ap, args)
     if args.suite is not None:
         chosen = suite_scenes(args.suite)[args.first_seed :]
@@ -122,7 +132,7 @@ def main() -> None:
                     o for o in spec.objects if o.under is None or o.under in kept
                 ]  # none under a removed one
                 if args.onto in spec.fixtures and world.onto.is_afforded("open", args.onto):
-                    spec.fixtures[args.onto].open = True
+                    spec.fixtures[args.onto].open = not args.robot_opens
                 scenes[obj] = spec
         for obj in objs:
             try:
@@ -132,6 +142,14 @@ def main() -> None:
                 continue
             support = st.location_of(world, obj)
             t0 = time.perf_counter()
+            if args.robot_opens and args.onto in world.env.fixtures:
+                opened = world.execute([("goto", args.onto), ("open", args.onto)])
+                if not opened[-1].success:
+                    print(
+                        f"{seed} {obj}: {opened[-1].action} {args.onto} {opened[-1].status} ({opened[-1].message})",
+                        flush=True,
+                    )
+                    continue
             g = world.execute([("goto", obj)])[0]
             if not g.success:
                 print(f"{seed} {obj}: goto {g.status} ({g.message})", flush=True)
