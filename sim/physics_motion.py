@@ -2034,11 +2034,13 @@ class PhysicsMotion(Motion):
         home: np.ndarray,
         pitch: float | None = None,
         hover: float = 0.0,
+        at_grip: bool = True,
     ) -> None:
         """In level from ``entry`` (in front of the fixture), close across the object, a probe lift on
         friction alone, then the weld assist, a small lift, and back out the way it came. ``pitch``:
         the hand points this many degrees down (None: ``grasp.side_pitch``). ``hover`` (a rim): the
-        hand comes in this far above the grip point, over the rim, and goes straight down onto it."""
+        hand comes in this far above the grip point, over the rim, and goes straight down onto it.
+        ``at_grip``: the probe lift asks the rise of the point the pads hold (else the thing's centre)."""
         gc = self.pc(world)["grasp"]
         speed = self.pc(world)["arm"]["joint_approach_speed"]
         self._entry_point = entry
@@ -2079,6 +2081,7 @@ class PhysicsMotion(Motion):
                 # 17 of the hand's 31 mm, the held point 30, and it counted as slipped: bench_pickup
                 # --onto time_machine --only banana, 0/5). Fingers that slide up the thing leave that
                 # point where it was, so its rise is whether the thing follows the hand
+                z0 = float(st.object_pos(world, obj)[2])
                 held_at = self._body_local(world, body, g)
                 up = g + np.array([0.0, 0.0, gc["probe_lift"]])
                 lift_kw = {"roll": False, **kw}
@@ -2086,7 +2089,10 @@ class PhysicsMotion(Motion):
                 # the object must follow the hand: the forearm, level under a low board, may rest on the
                 # board's front edge and stop the hand short of the full probe lift (a can rose 18 of 30 mm)
                 hand = float(self._grip_pose(world)[0][2] - g[2])
-                rise = float(self._body_world(world, body, held_at)[2] - g[2])
+                if at_grip:
+                    rise = float(self._body_world(world, body, held_at)[2] - g[2])
+                else:
+                    rise = float(st.object_pos(world, obj)[2]) - z0
                 a, b = self._pad_contacts(world, {body})
                 ok = a and b and hand > gc["side_min_lift"] and rise > 0.6 * hand
             if ok:
@@ -2640,7 +2646,11 @@ class PhysicsMotion(Motion):
         body = world.env.movable_body_ids[obj]
         attempts = max(1, int(gc.get("attempts", 1)))
         self.grasp_kind = "side"  # carried level from here (the carry pose would lay it on its side)
-        self._side_grasp(world, obj, body, point, inward, u, self._in_front(world, reg, point), attempts, home)
+        # the centre must rise with the hand here: a banana held by its near end, tilted 40 degrees, passed
+        # the held point's check, and on the way into the time machine it fell to the floor in front of it
+        # (Table 4 repair_deliver-002, -003 at 27002c7); taken as before, it stays on the top ("slipped")
+        entry = self._in_front(world, reg, point)
+        self._side_grasp(world, obj, body, point, inward, u, entry, attempts, home, at_grip=False)
 
     def _drop_into(self, world: World, obj: str, bin_name: str, at: np.ndarray) -> None:
         """Over the open bin, let go at ``at`` (the held object's centre) and retract; the object must
