@@ -110,6 +110,8 @@ def main() -> None:
     else:
         chosen = [(f"seed {seed}", seed) for seed in range(args.first_seed, args.first_seed + args.scenes)]
     world = World(chosen[0][1] if chosen else args.first_seed, fidelity="physics", config=cfg)
+    if args.robot_opens and not world.onto.is_afforded("open", args.onto):
+        ap.error(f"--robot-opens: {args.onto} does not open; name a container (microwave, time_machine, fridge, ...)")
     tally: dict[str, list[int]] = defaultdict(lambda: [0, 0])
     t_all = time.perf_counter()
     for seed, scene in tqdm(chosen, desc="scenes", unit="scene", disable=None):
@@ -141,7 +143,6 @@ def main() -> None:
                 print(f"{seed} {obj}: not placed on {args.onto} ({e})", flush=True)
                 continue
             support = st.location_of(world, obj)
-            t0 = time.perf_counter()
             if args.robot_opens and args.onto in world.env.fixtures:
                 opened = world.execute([("goto", args.onto), ("open", args.onto)])
                 if not opened[-1].success:
@@ -150,6 +151,7 @@ def main() -> None:
                         flush=True,
                     )
                     continue
+            t0 = time.perf_counter()  # the goto and the pickup, as without --robot-opens
             g = world.execute([("goto", obj)])[0]
             if not g.success:
                 print(f"{seed} {obj}: goto {g.status} ({g.message})", flush=True)
