@@ -1149,6 +1149,61 @@ def test_a_stopped_mission_run_keeps_its_missions_and_resumes(tiny_bundle, tmp_p
     assert json.loads((out / "summary.json").read_text())["n"] == k and not partial.exists()
 
 
+def test_a_checkpoint_knows_the_vision_weights_by_content_not_by_path(tmp_path):
+    """A maskrcnn run's checkpoint goes on from another checkout (the same weights under another path),
+    not with other weights; one written before it named the weights by content says how to mend it."""
+    suite = tmp_path / "suite.jsonl"
+    suite.write_text('{"id": "x-000"}\n')
+    out = tmp_path / "run"
+    row = {"id": "x-000", "type": "heat_deliver", "success": True}
+
+    def describe(where: str, weights: str | None) -> dict:
+        return Checkpoint.describe(suite, backend="maskrcnn", fidelity="physics", vision_dir=where, vision=weights)
+
+    first = Checkpoint(out, describe("/work/t43/weights", "1c69c9f2cad6b294"))
+    first.open([])
+    first.add(row)
+    first.close(remove=False)
+    assert Checkpoint(out, describe("/elsewhere/weights", "1c69c9f2cad6b294")).done() == [row]
+    with pytest.raises(SuiteError, match=r"another run \(vision: '1c69c9f2cad6b294', now 'ffff"):
+        Checkpoint(out, describe("/work/t43/weights", "ffff000011112222")).done()
+    head, rows = Checkpoint.read(first.path)
+    del head["vision"]  # as checkpoints were written before
+    first.path.write_text("".join(json.dumps(r) + "\n" for r in [{"run": head}, *rows]))
+    with pytest.raises(SuiteError, match='by path only .* add "vision": "1c69c9f2cad6b294" to its first line'):
+        Checkpoint(out, describe("/elsewhere/weights", "1c69c9f2cad6b294")).done()
+
+
+def test_missions_resume_a_maskrcnn_run_with_the_same_weights_from_another_folder(tiny_bundle, tmp_path):
+    """``beast missions --resume`` with learned vision: the checkpoint of a run stopped with the weights in
+    one folder goes on with a copy of them in another (a new checkout), and refuses other weights."""
+    import shutil
+
+    weights = ROOT / "benchmarks" / "weights" / "maskrcnn_4000"
+    a, b, c = (tmp_path / n for n in ("a", "b", "c"))
+    for d in (a, b, c):
+        shutil.copytree(weights, d)
+    with (c / "model.safetensors").open("r+b") as f:  # other weights: one byte of the file differs
+        f.seek(-1, 2)
+        last = f.read(1)
+        f.seek(-1, 2)
+        f.write(bytes([last[0] ^ 1]))
+    suite = tmp_path / "suite.jsonl"
+    res = run_cli(["-m", "runtime.cli", "missions", "--make-suite", str(suite), "--per-type", "1", "--quiet"], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    out = tmp_path / "run"
+    args = ["-m", "runtime.cli", "missions", "--file", str(suite), "--out", str(out), "--quiet", "--limit", "2"]
+    args += ["--bundle", str(tiny_bundle), "--no-explore", "--backend", "maskrcnn"]
+    res = run_cli([*args, "--vision-dir", str(a), "--stop-after", "1"], ROOT)
+    assert res.returncode == 0 and "--resume" in res.stdout.strip().splitlines()[-1], res.stderr[-2000:]
+    res = run_cli([*args, "--vision-dir", str(c), "--resume"], ROOT)
+    assert res.returncode == 2 and "vision" in res.stderr.strip().splitlines()[-1], res.stderr[-500:]
+    res = run_cli([*args, "--vision-dir", str(b), "--resume"], ROOT)
+    assert res.returncode == 0, res.stderr[-2000:]
+    results = [json.loads(x) for x in (out / "missions.jsonl").read_text().splitlines()]
+    assert [r["id"] for r in results] == [r["id"] for r in read_suite(suite)[:2]]
+
+
 def test_first_per_type_keeps_suite_order():
     from runtime.agent.cli import _first_per_type
 

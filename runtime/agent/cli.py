@@ -47,6 +47,22 @@ def _world(args: argparse.Namespace, size: int | None = None) -> Any:
     return World(scene, fidelity=args.fidelity, camera_size=size)
 
 
+def _vision_dir(args: argparse.Namespace) -> str | None:
+    """The vision weights the maskrcnn backend will load (``args.vision_dir``, set to the bundle's own
+    copy when it is the default and the bundle has one); None for the oracle. A folder without a trained
+    model is a one-line error."""
+    in_bundle = Path(args.bundle) / "vision"
+    if args.vision_dir == str(DEFAULT_VISION) and (in_bundle / "config.json").is_file():
+        args.vision_dir = str(in_bundle)  # the bundle's own copy (beast-train-vision put it there)
+    if args.backend != "maskrcnn":
+        return None
+    if not all((Path(args.vision_dir) / f).is_file() for f in ("config.json", "model.safetensors")):
+        raise AgentInputError(
+            f"--vision-dir {args.vision_dir} holds no trained vision model; run beast-train-vision or use --backend oracle"
+        )
+    return args.vision_dir
+
+
 def _agent(args: argparse.Namespace, world: Any, record: bool = False) -> Any:
     from runtime.agent.agent import BeastAgent
     from train.bundle import BundleError, verify_bundle
@@ -55,13 +71,7 @@ def _agent(args: argparse.Namespace, world: Any, record: bool = False) -> Any:
         verify_bundle(Path(args.bundle))
     except BundleError as e:
         raise AgentInputError(str(e)) from None
-    in_bundle = Path(args.bundle) / "vision"
-    if args.vision_dir == str(DEFAULT_VISION) and (in_bundle / "config.json").is_file():
-        args.vision_dir = str(in_bundle)  # the bundle's own copy (beast-train-vision put it there)
-    if args.backend == "maskrcnn" and not (Path(args.vision_dir) / "config.json").is_file():
-        raise AgentInputError(
-            f"--vision-dir {args.vision_dir} holds no trained vision model; run beast-train-vision or use --backend oracle"
-        )
+    _vision_dir(args)
     return BeastAgent.build(
         world,
         bundle_dir=args.bundle,
@@ -201,9 +211,21 @@ def missions(args: argparse.Namespace) -> None:
     if args.limit:
         rows = rows[: args.limit]
     out = Path(args.out)
-    vision = str(Path(args.vision_dir).resolve()) if args.backend == "maskrcnn" else None
+    vision = _vision_dir(args)
+    if vision:
+        from train.vision.training import weights_id
+
+        vision = str(Path(vision).resolve())
+        weights = weights_id(vision)  # the checkpoint knows the weights by content, not by where they lie
+    else:
+        weights = None
     run = Checkpoint.describe(
-        args.file, backend=args.backend, fidelity=args.fidelity, vision_dir=vision, explore=not args.no_explore
+        args.file,
+        backend=args.backend,
+        fidelity=args.fidelity,
+        vision_dir=vision,
+        vision=weights,
+        explore=not args.no_explore,
     )
     ckpt = Checkpoint(out, run)
     if ckpt.path.is_file() and not args.resume:

@@ -321,10 +321,15 @@ class Checkpoint:
 
     Every result is appended (and flushed to disk) to ``.<out>.partial.jsonl`` as soon as its mission
     ends; the first line says what run it belongs to (the suite's path and content hash, backend,
-    fidelity, vision weights, exploration; the suite's path is recorded but only its hash must match, so a
-    checkpoint kept in the repository resumes from another checkout). ``--resume`` takes the finished missions from it and runs
-    only the rest; the file is removed once the output directory is written.
+    fidelity, vision weights, exploration). Paths are recorded but not compared: the suite is matched by
+    its content hash and the vision weights by theirs (``vision``, the ``weights_id`` that runs and reports
+    use), so a checkpoint kept in the repository resumes from another checkout or machine. ``--resume``
+    takes the finished missions from it and runs only the rest; the file is removed once the output
+    directory is written.
     """
+
+    #: recorded for the reader, never compared: where the files were on the machine that wrote it
+    PATHS = ("suite", "vision_dir")
 
     def __init__(self, out: str | Path, run: dict[str, Any]):
         out = Path(out)
@@ -362,8 +367,17 @@ class Checkpoint:
         if not self.path.is_file():
             return []
         have, rows = self.read(self.path)
-        # the suite is known by its content: the same file under another path (a new checkout) still resumes
-        differ = sorted(k for k in set(have) | set(self.run) if k != "suite" and have.get(k) != self.run.get(k))
+        # the suite and the weights are known by their content: the same files under another path (a new
+        # checkout) still resume
+        if have.get("vision_dir") and "vision" not in have and self.run.get("vision"):
+            raise SuiteError(
+                f"{self.path} names its vision weights by path only ({have['vision_dir']}), as checkpoints did "
+                f"before they named them by content; if it ran with these weights, add "
+                f'"vision": "{self.run["vision"]}" to its first line, or delete the file to start over'
+            )
+        differ = sorted(
+            k for k in set(have) | set(self.run) if k not in self.PATHS and have.get(k) != self.run.get(k)
+        )
         if differ:
             k = differ[0]
             raise SuiteError(
