@@ -375,9 +375,7 @@ class Checkpoint:
                 f"before they named them by content; if it ran with these weights, add "
                 f'"vision": "{self.run["vision"]}" to its first line, or delete the file to start over'
             )
-        differ = sorted(
-            k for k in set(have) | set(self.run) if k not in self.PATHS and have.get(k) != self.run.get(k)
-        )
+        differ = sorted(k for k in set(have) | set(self.run) if k not in self.PATHS and have.get(k) != self.run.get(k))
         if differ:
             k = differ[0]
             raise SuiteError(
