@@ -641,6 +641,24 @@ def test_a_banana_lying_end_on_in_the_time_machine_is_held_though_it_tilts_about
     assert world.held == "banana" and motion.grasp_kind == "side"
 
 
+def test_a_door_left_ajar_is_opened_all_the_way(world):
+    """Table 4 repair_deliver-009 (the suite's scene): the carried close left the time machine's door
+    at -0.034 rad. Opened again, the base met the fridge at -1.17 of -1.6 rad, and the side grasp of
+    the apple inside stopped short of it, three times. Kinematically the carry from the approach pose
+    went 1.21 rad, just over ``articulation.open_far`` (0.75 of the travel, 1.2 rad: from a closed door
+    the same carry counted 1.2, just under it, and the door was opened from a start aside to 1.56).
+    With 0.8 the start aside is taken from ajar too, and the door opens past 1.4 rad."""
+    fixtures = dict(table=11, counter=10, shelf=7, cabinet=8, drawer=3, microwave=5, fridge=0, sink=12)
+    fixtures.update(time_machine=1, color_changer=4, fuse_box=2, trash_can=14, lamp=6)
+    world.reset(mission_scene(10009, fixtures, {"apple": "color_changer", "banana": "table"}))
+    hinge = world.env.fixtures["time_machine"].name_of("door_hinge")
+    world.set_joint(hinge, -0.034, pin=False)
+    mujoco.mj_forward(world.m, world.d)
+    do(world, ("goto", "time_machine"), ("open", "time_machine"))
+    assert float(world.d.joint(hinge).qpos[0]) < -1.4
+    world.reset(world.spec_path)
+
+
 def test_a_spoon_lying_on_the_table_is_gripped_with_the_fingertips_pressed_on_the_surface(world):
     """Table 4 color_deliver-012 (the suite's scene): the spoon at the back of the table. Its handle,
     1 cm thick, lies 0.5 to 1.5 cm over the surface; the grip aimed 1.2 cm up stopped there with a

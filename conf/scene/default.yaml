@@ -203,8 +203,11 @@ physics:
     open_shifts: [0.0, 0.15, 0.3, 0.45]  # m along a closed door's leaf, away from its hinge: the starts tried to
                           # carry it open from (the one the base goes furthest from; carried from the approach
                           # pose, a door hinged beside a neighbour stopped where the base met it: a fridge at 0.77 rad)
-    open_far: 0.75        # of the travel: a door carried this far from the approach pose (the base's poses checked
-                          # against the floor plan) is opened from there, as before
+    open_far: 0.8         # of the travel: a door carried this far from the approach pose (the base's poses checked
+                          # against the floor plan) is opened from there, as before (0.75 until session 42: the
+                          # time machine's 1.21 of 1.6 rad, kinematic, was 1.17 carried, too little for the side
+                          # grasp of the apple inside; a start aside took it to 1.56. benchmarks/door_starts.py
+                          # --open-far: 69 of 1080 doors change start, none then goes less far)
     lag_stop: 0.08        # m: opening, a carried base this far off its pose (stopped by a neighbour) lets go
     lag_open: 0.4         # of the travel: ... once the part is open past this (the open threshold is a third)
   toggle:
