@@ -102,6 +102,14 @@ def _own(out: Path, mtype: str) -> tuple[list[dict[str, Any]], bool]:
     return (Checkpoint.read(part)[1] if part.is_file() else []), False
 
 
+def source_of(out: Path, mtype: str) -> dict[str, Path]:
+    """Mission id -> the directory whose own result for it ``finished(out, mtype)`` reads: ``out`` for
+    the missions it ran itself, else the run it re-runs missions of, that one's, and so on."""
+    own = {r["id"]: out for r in _own(out, mtype)[0]}
+    base = _rerun_of(out)
+    return {**(source_of(base, mtype) if base is not None else {}), **own}
+
+
 def _rerun_of(out: Path) -> Path | None:
     """The results directory that ``out`` re-runs missions of (its rerun.json), or None."""
     f = out / "rerun.json"
@@ -529,6 +537,20 @@ def table(args: argparse.Namespace) -> int:
             for k, ids in sorted(groups.items(), key=lambda kv: (-len(kv[1]), kv[0])):
                 more = f" (+{len(ids) - 4})" if len(ids) > 4 else ""
                 print(f"- {len(ids)} x {k}: {', '.join(ids[:4])}{more}")
+    if args.sources:
+        for o in outs:
+            print(f"\n## {o.name}: where its missions ran\n")
+            print("| directory | commits (runs.jsonl) | missions | succeeded |")
+            print("|---|---|---|---|")
+            by: dict[Path, list[bool]] = {}
+            for t in MISSION_TYPES:
+                src = source_of(o, t)
+                for r in finished(o, t)[0]:
+                    by.setdefault(src[r["id"]], []).append(bool(r["success"]))
+            for d in _lineage(o):
+                if d in by:
+                    commits = ", ".join(sorted({r["commit"] for r in _runs(d)})) or "-"
+                    print(f"| {d.name} | {commits} | {len(by[d])} | {sum(by[d])} |")
     if args.changed and len(outs) > 1:
         for o in outs[1:]:
             print(f"\n## {outs[0].name} -> {o.name}: missions whose outcome changed\n")
@@ -593,6 +615,9 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--failures", action="store_true", help="also list each failed mission's failed steps")
     t.add_argument("--classes", action="store_true", help="also group the failed missions by what ended them")
     t.add_argument("--common", action="store_true", help="count only the missions every --out has run")
+    t.add_argument(
+        "--sources", action="store_true", help="also count, per directory of a rerun chain, the missions taken from it"
+    )
     t.add_argument(
         "--changed", action="store_true", help="also list the missions whose outcome differs from the first --out's"
     )

@@ -1257,8 +1257,13 @@ def test_table4_runs_reruns_the_missions_that_touch_a_target_in_place_of_the_run
     heat = next(x for x in res.stdout.splitlines() if x.startswith("| heat_deliver |"))
     assert heat.count("/2)") == 2  # both columns: both missions (b: the re-run one and a's other)
     assert "re-runs" in res.stdout and "the rest ran at" in res.stdout
-    res = run_cli([*script, "table", "--out", str(a), str(b), "--changed"], ROOT)
+    res = run_cli([*script, "table", "--out", str(b), "--sources"], ROOT)
     n = sum(len(v) for v in want.values())  # the re-run ones only, each against its first run
+    rows = {
+        x.split(" | ")[0][2:]: x.split(" | ")[2:] for x in res.stdout.splitlines() if x.startswith(("| a |", "| b |"))
+    }
+    assert res.returncode == 0 and {k: int(v[0]) for k, v in rows.items()} == {"b": n, "a": 4 - n}, res.stdout[-1500:]
+    res = run_cli([*script, "table", "--out", str(a), str(b), "--changed"], ROOT)
     assert res.returncode == 0 and f"{n} missions compared:" in res.stdout, res.stdout[-1500:]
     # a rerun of the rerun, by the steps' messages: chosen from b's missions as table reads them
     c = tmp_path / "c"
