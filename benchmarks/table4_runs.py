@@ -283,7 +283,8 @@ def _run_type(
         "missions_before": before,
         "of": n,
         "commit": _git("rev-parse", "--short", "HEAD"),
-        "dirty": bool(_git("status", "--porcelain", "--untracked-files=no")),
+        # the code, not the results: a run's own checkpoints are tracked files that change under it
+        "dirty": bool(_git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)benchmarks/results")),
         "bundle": bundle_id(bundle),
         "suite_sha256": sha,
     }
