@@ -65,20 +65,17 @@ def main(argv: list[str] | None = None) -> int:
             if "door_hinge" not in fx.joint_specs_local or name in small:
                 continue
             joint, site = fx.name_of("door_hinge"), fx.name_of("handle")
-            reach = motion.open_reach(world, joint, name, site, fx.joint_specs_local["door_hinge"].open)
-            chosen = motion._open_stance(world, joint, name, site, fx.joint_specs_local["door_hinge"].open)
+            hinge = fx.joint_specs_local["door_hinge"]
+            reach = motion.open_reach(world, joint, name, site, hinge.open)
+            travel = abs(hinge.open - hinge.closed)
+            chosen = motion.pick_start(reach, float(world.cfg["physics"]["articulation"]["open_far"]) * travel)
             first = reach[0][1] or 0.0
             before[name].append(first)
             went = first if chosen is None else next(w for p, w in reach if p == chosen)
             after[name].append(went)
             shifted[name] += chosen is not None
             if args.open_far is not None:
-                ac = world.cfg["physics"]["articulation"]
-                keep, ac["open_far"] = ac["open_far"], args.open_far
-                try:
-                    other = motion._open_stance(world, joint, name, site, fx.joint_specs_local["door_hinge"].open)
-                finally:
-                    ac["open_far"] = keep
+                other = motion.pick_start(reach, args.open_far * travel)
                 if other != chosen:
                     alt = first if other is None else next(w for p, w in reach if p == other)
                     changed[name].append((went, alt))

@@ -2832,10 +2832,17 @@ class PhysicsMotion(Motion):
         ``benchmarks/door_starts.py`` (docs/BENCHMARKS.md, session 24)."""
         spec = _joint_spec(world, joint, fixture)
         reach = self.open_reach(world, joint, fixture, site, value)
+        far = float(self.pc(world)["articulation"]["open_far"]) * abs(spec.open - spec.closed)
+        return self.pick_start(reach, far)
+
+    @staticmethod
+    def pick_start(
+        reach: list[tuple[tuple[float, float, float], float | None]], far: float
+    ) -> tuple[float, float, float] | None:
+        """:meth:`_open_stance`'s choice among :meth:`open_reach`'s ``reach``: None where the approach pose
+        (the first) goes ``far`` radians, else the start that goes furthest (None where that is the first)."""
         first = reach[0][1]
-        if first is not None and first >= float(self.pc(world)["articulation"]["open_far"]) * abs(
-            spec.open - spec.closed
-        ):
+        if first is not None and first >= far:
             return None  # from the approach pose far enough: as before
         best = max(range(len(reach)), key=lambda k: (reach[k][1] if reach[k][1] is not None else -1.0, -k))
         return None if best == 0 or reach[best][1] is None else reach[best][0]
