@@ -1357,6 +1357,12 @@ class PhysicsMotion(Motion):
         x, y, yaw = world.base_pose()
         sym = instance_symbol(obj)
         top = p[2] + e.top
+        if sym in gc.get("top_of_geoms", []):
+            # robosuite's top_site is 4.5 cm under the cereal box's top: the grip, aimed 1.2 cm under the
+            # site, went 5.7 cm down the 3 cm box, the finger links met its top edges, stopped the hand
+            # 3 cm over the aim and held the pads 4.2 cm apart (slipped twice, then knocked over and "too
+            # wide": Table 4 pickup_deliver-017). The collision geometry's top instead
+            top = float(self._corners(world, obj)[:, 2].max())
         foot = world.cfg["objects"].get(sym, {}).get("foot_h", 0.0) if sym == "cup" else 0.0
         if foot:  # across the foot's diameter, at its middle height (the cup hangs below it)
             scale = e.radius / float(world.cfg["objects"]["cup"]["r"])
@@ -1765,6 +1771,26 @@ class PhysicsMotion(Motion):
         self.go_carry(world, home)
         self._still_held(world, f"the {obj} {SLIPPED} out on the way up")
 
+    def _tilt_lower(self, world: World, obj: str, point: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``point`` lowered by how much higher the far pad is than the grip where the IK tilts the hand
+        (``grasp.tilt_half``, half the open fingers' span, times the finger axis' rise), keeping both pads
+        ``floor_clearance`` over the object's bottom (the collision geometry's); as it is where the IK
+        does not reach it or the hand points straight down.
+
+        Far out (0.93 m off the base), the IK reaches the grip only with the hand 21 degrees off vertical:
+        the far pad was 3.2 cm higher than the near one, came down on the top of a cereal box 3 cm deep
+        beside it, and the grasp slipped twice and knocked the box over (Table 4 pickup_deliver-017)."""
+        gc = self.pc(world)["grasp"]
+        try:
+            _, _, _, R = self._plan(world, point, DOWN, obj, fingers=u)
+        except Failure:
+            return point
+        finally:
+            world.reach_trace.pop()  # a probe, not one of the action's reaches
+        rise = float(gc["tilt_half"]) * abs(float(R[2, 0]))
+        floor = float(self._corners(world, obj)[:, 2].min()) + float(gc["floor_clearance"]) + rise
+        return np.array([point[0], point[1], min(float(point[2]), max(float(point[2]) - rise, floor))])
+
     def _grasp_once(self, world: World, obj: str, body: int) -> tuple[np.ndarray, bool | None]:
         """One try: over the object, down, close, probe lift. (grip R, whether joint paths were used),
         the second None when the fingers did not carry it."""
@@ -1780,6 +1806,8 @@ class PhysicsMotion(Motion):
             # this grasp's own moves: which grasp is taken, and the hand's clearance, are as before.)
             bottom = float(st.object_pos(world, obj)[2] + st.object_extent(world, obj).bottom)
             point = np.array([point[0], point[1], bottom + float(flat)])
+        elif instance_symbol(obj) in gc.get("tilt_lower", []):
+            point = self._tilt_lower(world, obj, point, u)
         R = self._align(world, u)
         pre = point + np.array([0.0, 0.0, gc["pre_height"]])
         ceiling = self._ceiling(world, point, body)

@@ -784,6 +784,81 @@ def test_a_tall_box_on_the_table_is_taken_standing(world):
         world.reset(world.spec_path)
 
 
+def test_a_cereal_box_is_gripped_under_its_real_top_not_robosuites_top_site(world):
+    """robosuite's top_site is 4.5 cm under the cereal box's top: the grip aimed ``depth_of`` under the
+    site went 5.7 cm down the 3 cm box, where the finger links meet its top edges first. It is aimed
+    under the collision geometry's top (``grasp.top_of_geoms``)."""
+    world.reset(62)
+    try:
+        motion = world.skills["goto"].motion
+        top = float(motion._corners(world, "cereal")[:, 2].max())
+        site_top = float(st.object_pos(world, "cereal")[2] + st.object_extent(world, "cereal").top)
+        assert top - site_top > 0.04  # the premise: the site is that far under the box's top
+        point, _ = motion._grasp_target(world, "cereal")
+        assert point[2] == pytest.approx(top - motion.pc(world)["grasp"]["depth_of"]["cereal"], abs=1e-6)
+    finally:
+        world.reset(world.spec_path)
+
+
+PICKUP_017 = {  # Table 4 pickup_deliver-017: the cereal at the back of the counter, 0.93 m off the base
+    "fixtures": dict(
+        table=8,
+        counter=1,
+        shelf=0,
+        cabinet=9,
+        drawer=7,
+        microwave=2,
+        fridge=6,
+        sink=15,
+        time_machine=4,
+        color_changer=10,
+        fuse_box=5,
+        trash_can=11,
+        lamp=3,
+    ),
+    "objects": dict(
+        cup="table",
+        cup_2="sink",
+        plate="table",
+        bottle="color_changer",
+        lemon="counter",
+        bread="cabinet",
+        milk="shelf",
+        cereal="counter",
+    ),
+}
+
+
+def _far_pad_rise(world, motion, obj: str) -> tuple[np.ndarray, np.ndarray, float]:
+    """(grip point, fingers, how much higher the far pad is than the grip) for ``obj`` from where the base stands."""
+    point, u = motion._grasp_target(world, obj)
+    _, _, _, R = motion._plan(world, point, np.array([0.0, 0.0, -1.0]), obj, fingers=u)
+    return point, u, motion.pc(world)["grasp"]["tilt_half"] * abs(float(R[2, 0]))
+
+
+def test_where_the_ik_tilts_the_hand_the_grip_goes_lower_by_the_far_pads_rise(world):
+    """Far out the IK reaches the grip only with the hand tilted (21 degrees at 0.93 m): the far pad came
+    down on the top of the 3 cm cereal box beside it (slipped twice, then the box knocked over). The grip
+    goes lower by ``grasp.tilt_half`` times the finger axis' rise, and the box is taken; on the table
+    (seed 62) the hand tilts less and the grip goes down less."""
+    motion = world.skills["goto"].motion
+    world.reset(mission_scene(5017, PICKUP_017["fixtures"], PICKUP_017["objects"]))
+    try:
+        do(world, ("goto", "cereal"))
+        point, u, rise = _far_pad_rise(world, motion, "cereal")
+        assert rise > 0.04 * math.sin(math.radians(15))  # the premise: the hand tilted that far
+        assert point[2] - motion._tilt_lower(world, "cereal", point, u)[2] == pytest.approx(rise, abs=1e-3)
+        do(world, ("pickup", "cereal"))
+        assert world.held == "cereal"
+        world.reset(62)
+        do(world, ("goto", "cereal"))
+        point, u, near = _far_pad_rise(world, motion, "cereal")
+        assert near < rise / 2
+        assert point[2] - motion._tilt_lower(world, "cereal", point, u)[2] == pytest.approx(near, abs=1e-3)
+    finally:
+        world.reset(world.spec_path)
+
+
 def test_no_hover_where_the_arm_posed_there_meets_the_tap(world):
     """Seed 5: a bottle in the sink under the tap's spout. The hover above the pre-grasp pose put link 7
     on the spout, and the hand came down onto it (slipped twice); where the arm posed at the hover

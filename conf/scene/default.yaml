@@ -125,6 +125,10 @@ physics:
     approach_speed: 0.15  # m/s descending and probing
     handle_tolerance: 0.006  # m: a reach to a drawer's knob that ends farther off is finished by the OSC
     depth: 0.03           # m below the object's top where the fingers close
+    tilt_lower: [cereal]  # the grip goes lower by the far pad's rise where the
+    tilt_half: 0.04       # IK tilts the hand (far out); m: half the open fingers' span
+    top_of_geoms: [cereal]  # the depth is below the collision geometry's top, not robosuite's top_site
+                          # (4.5 cm under the cereal's top; milk's 0.8, bottle's 2.0 cm: not changed)
     depth_of: {cereal: 0.012}  # ... for these: the cereal's 3 cm sides, gripped 3 cm deep, met the finger
                           # links above the pads first, the pads 3.7 cm apart on it, and it slipped (seed 62)
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
