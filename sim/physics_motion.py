@@ -1781,12 +1781,13 @@ class PhysicsMotion(Motion):
         the far pad was 3.2 cm higher than the near one, came down on the top of a cereal box 3 cm deep
         beside it, and the grasp slipped twice and knocked the box over (Table 4 pickup_deliver-017)."""
         gc = self.pc(world)["grasp"]
+        n = len(world.reach_trace)
         try:
             _, _, _, R = self._plan(world, point, DOWN, obj, fingers=u)
         except Failure:
             return point
         finally:
-            world.reach_trace.pop()  # a probe, not one of the action's reaches
+            del world.reach_trace[n:]  # a probe, not one of the action's reaches
         rise = float(gc["tilt_half"]) * abs(float(R[2, 0]))
         floor = float(self._corners(world, obj)[:, 2].min()) + float(gc["floor_clearance"]) + rise
         return np.array([point[0], point[1], min(float(point[2]), max(float(point[2]) - rise, floor))])
