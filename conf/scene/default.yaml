@@ -130,7 +130,8 @@ physics:
     top_of_geoms: [cereal]  # the depth is below the collision geometry's top, not robosuite's top_site
                           # (4.5 cm under the cereal's top; milk's 0.8, bottle's 2.0 cm: not changed)
     depth_of: {cereal: 0.012}  # ... for these: the cereal's 3 cm sides, gripped 3 cm deep, met the finger
-                          # links above the pads first, the pads 3.7 cm apart on it, and it slipped (seed 62)
+                          # links above the pads first, the pads 3.7 cm apart on it, and it slipped (seed 62;
+                          # both depths then counted from robosuite's top_site, 4.5 cm under the box's top)
     floor_clearance: 0.012  # m: the grip point stays this far above the object's bottom
     grip_height_of: {spoon: 0.002}  # m over the bottom the grip aims at for these (a spoon's handle: the
                           # fingertips press on the surface and the pads close on it)
